@@ -1,0 +1,355 @@
+"""The step loop and the Simulation object that drives it.
+
+One step, in order (read ``advance`` top to bottom):
+
+1. rebuild the neighbour lists if the skin criterion asked for it,
+2. sphere-sphere contact forces,
+3. sphere-wall contact forces (and wall loads and work),
+4. gather forces and torques onto bodies (gravity included),
+5. integrate translation and rotation (local damping),
+6. place member spheres, move walls, check the rebuild criterion and the guards.
+
+The loop runs inside numba for many steps at once; it stops early with a status code when a
+guard trips or a contact list outgrows its arrays, and ``Simulation.run`` turns that into a
+grown array (and goes on) or a clear ``SimulationError``.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import state as S
+from .contact import (
+    nearest_point_on_wall,
+    series_stiffness,
+    sphere_sphere_forces,
+    sphere_wall_forces,
+)
+from .integrate import (
+    move_walls,
+    place_member_spheres,
+    rotate_bodies,
+    sum_body_forces,
+    translate_bodies,
+)
+from .neighbours import rebuild_neighbour_lists
+from .timestep import critical_time_step
+
+
+class SimulationError(RuntimeError):
+    """A guard of the step loop tripped: the message names the step, the body and the cause."""
+
+
+@njit(cache=True)
+def _check_bodies(bodies, lo, hi):
+    """(status, body) for the first body with a non-finite state or outside the domain."""
+    for b in range(bodies.mass.shape[0]):
+        for d in range(3):
+            x = bodies.position[b, d]
+            if not (math.isfinite(x) and math.isfinite(bodies.velocity[b, d])):
+                return S.NOT_FINITE, b
+            if not math.isfinite(bodies.angular_momentum[b, d]):
+                return S.NOT_FINITE, b
+            if x < lo[d] or x > hi[d]:
+                return S.LEFT_DOMAIN, b
+    return S.OK, -1
+
+
+@njit(cache=True)
+def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
+    """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
+    dt = params.dt
+    half_skin = 0.5 * params.skin
+    for done in range(n_steps):
+        if counters[S.NEED_REBUILD]:
+            need_pairs, need_walls = rebuild_neighbour_lists(
+                spheres, walls, pairs, wall_contacts, counters, params
+            )
+            if need_pairs or need_walls:
+                counters[S.STATUS] = S.PAIR_CAPACITY if need_pairs else S.WALL_CAPACITY
+                counters[S.STATUS_EXTRA] = max(need_pairs, need_walls)
+                return done
+            counters[S.NEED_REBUILD] = 0
+            counters[S.REBUILDS] += 1
+        bad = sphere_sphere_forces(
+            bodies, spheres, pairs, counters[S.N_PAIRS], params, accumulators, counters
+        )
+        if bad >= 0:
+            counters[S.STATUS] = S.EXCESSIVE_OVERLAP
+            counters[S.STATUS_INDEX] = spheres.body[pairs.first[bad]]
+            counters[S.STATUS_EXTRA] = spheres.body[pairs.second[bad]]
+            counters[S.STATUS_STEP] = counters[S.STEP]
+            return done
+        bad = sphere_wall_forces(
+            bodies, spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], params, accumulators
+        )
+        if bad >= 0:
+            counters[S.STATUS] = S.EXCESSIVE_OVERLAP
+            counters[S.STATUS_INDEX] = spheres.body[wall_contacts.sphere[bad]]
+            counters[S.STATUS_EXTRA] = -1 - wall_contacts.wall[bad]
+            counters[S.STATUS_STEP] = counters[S.STEP]
+            return done
+        sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+        translate_bodies(
+            bodies, dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
+        )
+        rotate_bodies(bodies, dt, params.local_damping, accumulators)
+        largest_sq = place_member_spheres(bodies, spheres)
+        wall_travel = move_walls(walls, dt)
+        counters[S.STEP] += 1
+        accumulators[S.TIME] += dt
+        status, body = _check_bodies(bodies, params.domain_lo, params.domain_hi)
+        if status != S.OK:
+            counters[S.STATUS] = status
+            counters[S.STATUS_INDEX] = body
+            counters[S.STATUS_STEP] = counters[S.STEP]
+            return done + 1
+        if math.sqrt(largest_sq) + wall_travel > half_skin:
+            counters[S.NEED_REBUILD] = 1
+    return n_steps
+
+
+@njit(cache=True)
+def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts):
+    """Energy stored in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks)."""
+    energy = 0.0
+    x = spheres.position
+    for p in range(n_pairs):
+        i, j = pairs.first[p], pairs.second[p]
+        distance = math.sqrt(((x[i] - x[j]) ** 2).sum())
+        overlap = spheres.radius[i] + spheres.radius[j] - distance
+        fs = pairs.shear_force[p]
+        if overlap > 0.0:
+            kn = series_stiffness(spheres.normal_stiffness[i], spheres.normal_stiffness[j])
+            energy += 0.5 * kn * overlap * overlap
+        if pairs.normal_force[p] != 0.0:
+            ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
+            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
+    for k in range(n_wall_contacts):
+        s, w = wall_contacts.sphere[k], wall_contacts.wall[k]
+        qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
+        distance = math.sqrt((x[s, 0] - qx) ** 2 + (x[s, 1] - qy) ** 2 + (x[s, 2] - qz) ** 2)
+        overlap = spheres.radius[s] - distance
+        if height > 0.0 and overlap > 0.0:
+            kn = series_stiffness(spheres.normal_stiffness[s], walls.normal_stiffness[w])
+            energy += 0.5 * kn * overlap * overlap
+        if wall_contacts.normal_force[k] != 0.0:
+            fs = wall_contacts.shear_force[k]
+            ks = series_stiffness(spheres.shear_stiffness[s], walls.shear_stiffness[w])
+            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
+    return energy
+
+
+@njit(cache=True)
+def rotational_kinetic_energy(bodies):
+    energy = 0.0
+    for b in range(bodies.mass.shape[0]):
+        w = bodies.angular_velocity[b]
+        L = bodies.angular_momentum[b]
+        energy += 0.5 * (w[0] * L[0] + w[1] * L[1] + w[2] * L[2])
+    return energy
+
+
+_STATUS_TEXT = {
+    S.NOT_FINITE: "position, velocity or angular momentum is not finite (NaN/inf): the time step "
+    "is probably unstable",
+    S.LEFT_DOMAIN: "the body left the simulation domain",
+}
+
+
+class Simulation:
+    """A scene of clumps and walls advanced in time by the numba step loop.
+
+    Parameters: ``dt`` in s (None: automatic, ``time_step_safety`` x the critical step),
+    ``gravity`` m/s^2, ``local_damping`` alpha (PFC default 0.7), ``damp_gravity`` whether
+    the local damping acts on gravity too (PFC: yes; deposition: no), ``viscous_damping`` the
+    critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.2 x mean radius),
+    ``max_overlap_ratio`` the guard on overlap / smaller radius.
+    """
+
+    def __init__(
+        self,
+        scene,
+        dt=None,
+        gravity=(0.0, 0.0, -9.81),
+        local_damping=0.7,
+        damp_gravity=True,
+        viscous_damping=0.0,
+        skin=None,
+        time_step_safety=0.3,
+        max_overlap_ratio=0.5,
+    ):
+        self.scene = scene
+        self.bodies, self.spheres, self.walls = scene.build()
+        if not 0.0 <= local_damping < 1.0:
+            raise ValueError(f"local_damping must be in [0, 1), got {local_damping}")
+        if viscous_damping < 0.0:
+            raise ValueError(f"viscous_damping must be >= 0, got {viscous_damping}")
+        if not 0.0 < time_step_safety <= 1.0:
+            raise ValueError(f"time_step_safety must be in (0, 1], got {time_step_safety}")
+        self.critical_dt, self.critical_dt_reason = critical_time_step(
+            self.bodies, self.spheres, self.walls
+        )
+        if dt is None:
+            dt = time_step_safety * self.critical_dt
+        elif not dt > 0.0:
+            raise ValueError(f"dt must be positive, got {dt}")
+        elif dt > self.critical_dt:
+            raise ValueError(
+                f"dt = {dt:.3g} s is above the stable limit {self.critical_dt:.3g} s "
+                f"({self.critical_dt_reason}); use dt <= {self.critical_dt:.3g} s or dt=None"
+            )
+        if skin is None:
+            skin = 0.2 * float(self.spheres.radius.mean())
+        if not skin > 0.0:
+            raise ValueError(f"skin must be positive, got {skin}")
+        self.params = S.Params(
+            dt=float(dt),
+            gravity=np.asarray(gravity, dtype=np.float64),
+            local_damping=float(local_damping),
+            damp_gravity=bool(damp_gravity),
+            viscous_damping=float(viscous_damping),
+            skin=float(skin),
+            max_overlap_ratio=float(max_overlap_ratio),
+            domain_lo=np.asarray(scene.domain_lo, dtype=np.float64),
+            domain_hi=np.asarray(scene.domain_hi, dtype=np.float64),
+        )
+        m = self.spheres.radius.shape[0]
+        self.pairs = S.empty_pair_contacts(m, 8 * m + 64)
+        self.wall_contacts = S.empty_wall_contacts(m, m + 64)
+        self.counters = np.zeros(S.N_COUNTERS, np.int64)
+        self.counters[S.NEED_REBUILD] = 1
+        self.accumulators = np.zeros(S.N_ACCUMULATORS)
+        place_member_spheres(self.bodies, self.spheres)
+        self.reset_energy()
+
+    # --- running -----------------------------------------------------------------------
+    def run(self, n_steps):
+        """Advance n_steps steps; raises SimulationError when a guard trips."""
+        remaining = int(n_steps)
+        while remaining > 0:
+            done = advance(
+                self.bodies,
+                self.spheres,
+                self.walls,
+                self.pairs,
+                self.wall_contacts,
+                self.params,
+                self.counters,
+                self.accumulators,
+                remaining,
+            )
+            remaining -= done
+            status = self.counters[S.STATUS]
+            if status == S.OK:
+                continue
+            self.counters[S.STATUS] = S.OK
+            if status == S.PAIR_CAPACITY:
+                need = int(self.counters[S.STATUS_EXTRA])
+                self.pairs = S.grow_pair_contacts(
+                    self.pairs, self.spheres.radius.shape[0], 2 * need, self.counters[S.N_PAIRS]
+                )
+            elif status == S.WALL_CAPACITY:
+                need = int(self.counters[S.STATUS_EXTRA])
+                self.wall_contacts = S.grow_wall_contacts(
+                    self.wall_contacts,
+                    self.spheres.radius.shape[0],
+                    2 * need,
+                    self.counters[S.N_WALL_PAIRS],
+                )
+            else:
+                raise SimulationError(self._describe_failure(status))
+
+    def _describe_failure(self, status):
+        step = int(self.counters[S.STATUS_STEP])
+        body = int(self.counters[S.STATUS_INDEX])
+        where = f"step {step} (t = {self.time:.6g} s), body {body}"
+        if status == S.EXCESSIVE_OVERLAP:
+            other = int(self.counters[S.STATUS_EXTRA])
+            partner = f"wall {-1 - other}" if other < 0 else f"body {other}"
+            return (
+                f"{where}: overlap with {partner} exceeds {self.params.max_overlap_ratio:g} of "
+                "the smaller radius (particles interpenetrate: time step too large, loading too "
+                "fast, or walls moving through particles)"
+            )
+        return f"{where}: {_STATUS_TEXT[status]}"
+
+    # --- state queries -----------------------------------------------------------------
+    @property
+    def time(self):
+        return float(self.accumulators[S.TIME])
+
+    @property
+    def step(self):
+        return int(self.counters[S.STEP])
+
+    @property
+    def dt(self):
+        return self.params.dt
+
+    @property
+    def n_rebuilds(self):
+        return int(self.counters[S.REBUILDS])
+
+    def contact_count(self):
+        """Active (touching) sphere-sphere and sphere-wall contacts."""
+        n_p, n_w = self.counters[S.N_PAIRS], self.counters[S.N_WALL_PAIRS]
+        return (
+            int(np.count_nonzero(self.pairs.normal_force[:n_p])),
+            int(np.count_nonzero(self.wall_contacts.normal_force[:n_w])),
+        )
+
+    def set_wall_velocity(self, wall, velocity):
+        self.walls.velocity[wall, :] = velocity
+
+    # --- energy --------------------------------------------------------------------------
+    def reset_energy(self):
+        """Start the energy budget from the present state (references for work and storage)."""
+        self.accumulators[: S.TIME] = 0.0
+        self.walls.work[:] = 0.0
+        self._reference_position = self.bodies.position.copy()
+        self._reference_energy = self._stored_energy()
+
+    def _stored_energy(self):
+        n_p, n_w = self.counters[S.N_PAIRS], self.counters[S.N_WALL_PAIRS]
+        translational = 0.5 * float(np.sum(self.bodies.mass[:, None] * self.bodies.velocity**2))
+        return {
+            "kinetic_translational": translational,
+            "kinetic_rotational": float(rotational_kinetic_energy(self.bodies)),
+            "strain": float(
+                strain_energy(self.spheres, self.walls, self.pairs, n_p, self.wall_contacts, n_w)
+            ),
+        }
+
+    def energy(self):
+        """Energy terms in J since the last reset_energy, and the balance error.
+
+        stored (kinetic + strain) + dissipated (friction + damping) - initial stored
+        = work of gravity + work of the walls; ``balance_error`` is the difference and
+        ``relative_balance_error`` that over the largest term of the budget.
+        """
+        terms = self._stored_energy()
+        terms["friction_dissipation"] = float(self.accumulators[S.FRICTION_DISSIPATION])
+        terms["local_damping_dissipation"] = float(self.accumulators[S.LOCAL_DAMPING_DISSIPATION])
+        terms["viscous_damping_dissipation"] = float(self.accumulators[S.VISCOUS_DISSIPATION])
+        displacement = self.bodies.position - self._reference_position
+        terms["gravity_work"] = float(
+            np.sum(self.bodies.mass[:, None] * displacement * self.params.gravity)
+        )
+        for w in range(self.walls.work.shape[0]):
+            terms[f"wall_work_{w}"] = float(self.walls.work[w])
+        wall_work = float(self.walls.work.sum())
+        stored = terms["kinetic_translational"] + terms["kinetic_rotational"] + terms["strain"]
+        dissipated = (
+            terms["friction_dissipation"]
+            + terms["local_damping_dissipation"]
+            + terms["viscous_damping_dissipation"]
+        )
+        initial = sum(self._reference_energy.values())
+        supplied = initial + terms["gravity_work"] + wall_work
+        terms["boundary_work"] = wall_work
+        terms["balance_error"] = stored + dissipated - supplied
+        scale = max(abs(supplied), stored + dissipated, 1e-300)
+        terms["relative_balance_error"] = terms["balance_error"] / scale
+        return terms

@@ -1,0 +1,215 @@
+"""Neighbour search: a counting-sort cell grid feeding Verlet lists with a skin.
+
+A sphere pair (i < j, different bodies) is listed when |x_i - x_j| < r_i + r_j + skin, a
+sphere-wall pair when the distance to the rectangle is below r + skin. The lists stay valid
+while no listed distance can have closed by more than the skin, which holds as long as
+
+    max_s |x_s - x_s(rebuild)| + max_w travel_w(rebuild)  <  skin / 2,
+
+the criterion the step loop checks (member-sphere displacement includes clump rotation).
+Rebuilding carries each surviving pair's stored shear force over (contact history).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contact import nearest_point_on_wall
+
+
+@njit(cache=True)
+def _cell_of(x, lo, width, n_cells):
+    c = int((x - lo) / width)
+    return min(max(c, 0), n_cells - 1)
+
+
+@njit(cache=True)
+def _sort_into_cells(positions, lo, width, shape):
+    """Counting sort of the spheres by cell: (cell_start, sorted sphere ids, cell of each)."""
+    m = positions.shape[0]
+    n_cells = shape[0] * shape[1] * shape[2]
+    cell_of_sphere = np.empty((m, 3), np.int64)
+    count = np.zeros(n_cells + 1, np.int64)
+    for s in range(m):
+        cx = _cell_of(positions[s, 0], lo[0], width[0], shape[0])
+        cy = _cell_of(positions[s, 1], lo[1], width[1], shape[1])
+        cz = _cell_of(positions[s, 2], lo[2], width[2], shape[2])
+        cell_of_sphere[s, 0], cell_of_sphere[s, 1], cell_of_sphere[s, 2] = cx, cy, cz
+        count[(cx * shape[1] + cy) * shape[2] + cz + 1] += 1
+    for c in range(n_cells):
+        count[c + 1] += count[c]
+    fill = count[:-1].copy()
+    order = np.empty(m, np.int64)
+    for s in range(m):
+        cx, cy, cz = cell_of_sphere[s, 0], cell_of_sphere[s, 1], cell_of_sphere[s, 2]
+        c = (cx * shape[1] + cy) * shape[2] + cz
+        order[fill[c]] = s
+        fill[c] += 1
+    return count, order, cell_of_sphere
+
+
+@njit(cache=True)
+def find_sphere_pairs(spheres, skin, lo, hi, capacity):
+    """Candidate pairs (i < j, different bodies) within r_i + r_j + skin, grouped by i.
+
+    Returns (first, second, pair_start, n_found); when n_found > capacity only the count is
+    meaningful and the caller must grow its arrays.
+    """
+    x = spheres.position
+    radius = spheres.radius
+    m = x.shape[0]
+    reach = 2.0 * radius.max() + skin
+    shape = np.empty(3, np.int64)
+    width = np.empty(3)
+    for d in range(3):
+        shape[d] = max(1, int((hi[d] - lo[d]) / reach))
+        width[d] = (hi[d] - lo[d]) / shape[d]
+    cell_start, order, cell_of_sphere = _sort_into_cells(x, lo, width, shape)
+    first = np.empty(capacity, np.int64)
+    second = np.empty(capacity, np.int64)
+    pair_start = np.zeros(m + 1, np.int64)
+    # neighbours of one sphere, sorted so that the list order does not depend on the grid
+    found = np.empty(m, np.int64)
+    n = 0
+    for i in range(m):
+        pair_start[i] = min(n, capacity)
+        n_found = 0
+        for ax in range(max(cell_of_sphere[i, 0] - 1, 0), min(cell_of_sphere[i, 0] + 2, shape[0])):
+            for ay in range(
+                max(cell_of_sphere[i, 1] - 1, 0), min(cell_of_sphere[i, 1] + 2, shape[1])
+            ):
+                for az in range(
+                    max(cell_of_sphere[i, 2] - 1, 0), min(cell_of_sphere[i, 2] + 2, shape[2])
+                ):
+                    c = (ax * shape[1] + ay) * shape[2] + az
+                    for k in range(cell_start[c], cell_start[c + 1]):
+                        j = order[k]
+                        if j <= i or spheres.body[j] == spheres.body[i]:
+                            continue
+                        cutoff = radius[i] + radius[j] + skin
+                        dx = x[i, 0] - x[j, 0]
+                        dy = x[i, 1] - x[j, 1]
+                        dz = x[i, 2] - x[j, 2]
+                        if dx * dx + dy * dy + dz * dz < cutoff * cutoff:
+                            found[n_found] = j
+                            n_found += 1
+        found[:n_found].sort()
+        for k in range(n_found):
+            if n < capacity:
+                first[n] = i
+                second[n] = found[k]
+            n += 1
+    pair_start[m] = min(n, capacity)
+    return first, second, pair_start, n
+
+
+@njit(cache=True)
+def find_wall_contacts(spheres, walls, skin, capacity):
+    """Sphere-wall candidates (within r + skin, centre on the wall's side), sorted by sphere."""
+    x = spheres.position
+    m = x.shape[0]
+    sphere = np.empty(capacity, np.int64)
+    wall = np.empty(capacity, np.int64)
+    sphere_start = np.zeros(m + 1, np.int64)
+    n = 0
+    for s in range(m):
+        sphere_start[s] = min(n, capacity)
+        for w in range(walls.centre.shape[0]):
+            qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
+            cutoff = spheres.radius[s] + skin
+            if height <= -skin:
+                continue
+            d = math.sqrt((x[s, 0] - qx) ** 2 + (x[s, 1] - qy) ** 2 + (x[s, 2] - qz) ** 2)
+            if d < cutoff:
+                if n < capacity:
+                    sphere[n] = s
+                    wall[n] = w
+                n += 1
+    sphere_start[m] = min(n, capacity)
+    return sphere, wall, sphere_start, n
+
+
+@njit(cache=True)
+def _carry_pair_history(pairs, n_old, first, second, n_new):
+    """Stored shear forces of pairs present before and after the rebuild, in the new order."""
+    shear = np.zeros((n_new, 3))
+    normal = np.zeros(n_new)
+    for p in range(n_new):
+        i = first[p]
+        for q in range(pairs.pair_start[i], pairs.pair_start[i + 1]):
+            if q < n_old and pairs.second[q] == second[p] and pairs.first[q] == i:
+                shear[p, :] = pairs.shear_force[q, :]
+                normal[p] = pairs.normal_force[q]
+                break
+    return shear, normal
+
+
+@njit(cache=True)
+def _carry_wall_history(contacts, n_old, sphere, wall, n_new):
+    shear = np.zeros((n_new, 3))
+    normal = np.zeros(n_new)
+    for k in range(n_new):
+        s = sphere[k]
+        for q in range(contacts.sphere_start[s], contacts.sphere_start[s + 1]):
+            if q < n_old and contacts.wall[q] == wall[k] and contacts.sphere[q] == s:
+                shear[k, :] = contacts.shear_force[q, :]
+                normal[k] = contacts.normal_force[q]
+                break
+    return shear, normal
+
+
+@njit(cache=True)
+def _build_adjacency(pairs, n_pairs, n_spheres):
+    """CSR of the pairs each sphere belongs to, in increasing pair order (fixed gather order)."""
+    start = pairs.adjacency_start
+    start[:] = 0
+    for p in range(n_pairs):
+        start[pairs.first[p] + 1] += 1
+        start[pairs.second[p] + 1] += 1
+    for s in range(n_spheres):
+        start[s + 1] += start[s]
+    fill = start[:-1].copy()
+    for p in range(n_pairs):
+        i = pairs.first[p]
+        j = pairs.second[p]
+        pairs.adjacency[fill[i]] = p
+        fill[i] += 1
+        pairs.adjacency[fill[j]] = p
+        fill[j] += 1
+
+
+@njit(cache=True)
+def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, params):
+    """Rebuild both Verlet lists in place; returns 0, or the capacity needed (pairs, walls)."""
+    m = spheres.position.shape[0]
+    first, second, pair_start, n_pairs = find_sphere_pairs(
+        spheres, params.skin, params.domain_lo, params.domain_hi, pairs.first.shape[0]
+    )
+    if n_pairs > pairs.first.shape[0]:
+        return n_pairs, 0
+    sphere, wall, sphere_start, n_walls = find_wall_contacts(
+        spheres, walls, params.skin, wall_contacts.sphere.shape[0]
+    )
+    if n_walls > wall_contacts.sphere.shape[0]:
+        return 0, n_walls
+    shear, normal = _carry_pair_history(pairs, counters[0], first, second, n_pairs)
+    pairs.first[:n_pairs] = first[:n_pairs]
+    pairs.second[:n_pairs] = second[:n_pairs]
+    pairs.pair_start[:] = pair_start
+    pairs.shear_force[:n_pairs] = shear
+    pairs.normal_force[:n_pairs] = normal
+    pairs.force[:n_pairs] = 0.0
+    _build_adjacency(pairs, n_pairs, m)
+    wshear, wnormal = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
+    wall_contacts.sphere[:n_walls] = sphere[:n_walls]
+    wall_contacts.wall[:n_walls] = wall[:n_walls]
+    wall_contacts.sphere_start[:] = sphere_start
+    wall_contacts.shear_force[:n_walls] = wshear
+    wall_contacts.normal_force[:n_walls] = wnormal
+    wall_contacts.force[:n_walls] = 0.0
+    counters[0] = n_pairs
+    counters[1] = n_walls
+    spheres.position_at_rebuild[:, :] = spheres.position
+    walls.travel_since_rebuild[:] = 0.0
+    return 0, 0

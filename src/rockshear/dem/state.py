@@ -1,0 +1,160 @@
+"""Engine state as flat float64 arrays (structure of arrays), grouped in named tuples.
+
+Numba kernels receive these tuples; the arrays inside are mutated in place. Shapes use
+``n`` bodies, ``m`` member spheres, ``w`` walls, ``c`` pair-contact capacity and ``cw``
+wall-contact capacity.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+
+Bodies = namedtuple(
+    "Bodies",
+    [
+        "position",  # (n, 3) m, centroid in the world frame
+        "quaternion",  # (n, 4) body -> world rotation (w, x, y, z)
+        "velocity",  # (n, 3) m/s, at the half step t - dt/2 (leapfrog)
+        "angular_momentum",  # (n, 3) kg m^2/s, world frame, half step
+        "angular_velocity",  # (n, 3) rad/s, world frame, half step
+        "mass",  # (n,) kg
+        "principal_inertia",  # (n, 3) kg m^2, body (principal) frame
+        "template",  # (n,) int64 clump template id (-1: single sphere)
+        "first_sphere",  # (n + 1,) int64: members of body b are first_sphere[b]:first_sphere[b+1]
+        "force",  # (n, 3) N, contact + gravity force of the current step
+        "torque",  # (n, 3) N m about the centroid, world frame
+    ],
+)
+
+Spheres = namedtuple(
+    "Spheres",
+    [
+        "body",  # (m,) int64 owning body
+        "offset",  # (m, 3) m, centre in the body frame
+        "radius",  # (m,) m
+        "position",  # (m, 3) m, world centre, refreshed every step
+        "position_at_rebuild",  # (m, 3) m, world centre at the last neighbour rebuild
+        "normal_stiffness",  # (m,) N/m, the body's kn (combined in series per contact)
+        "shear_stiffness",  # (m,) N/m
+        "friction",  # (m,) Coulomb coefficient
+    ],
+)
+
+Walls = namedtuple(
+    "Walls",
+    [
+        "centre",  # (w, 3) m
+        "axis_u",  # (w, 3) unit in-plane axis
+        "axis_v",  # (w, 3) unit in-plane axis
+        "half_u",  # (w,) m, half extent along axis_u
+        "half_v",  # (w,) m
+        "normal",  # (w, 3) unit, points to the side where particles are
+        "velocity",  # (w, 3) m/s, prescribed
+        "normal_stiffness",  # (w,) N/m
+        "shear_stiffness",  # (w,) N/m
+        "friction",  # (w,)
+        "force",  # (w, 3) N exerted by the particles on the wall (this step)
+        "moment",  # (w, 3) N m about the wall centre (this step)
+        "work",  # (w,) J, accumulated work done by the wall on the particles
+        "travel_since_rebuild",  # (w,) m, path length since the last neighbour rebuild
+    ],
+)
+
+PairContacts = namedtuple(
+    "PairContacts",
+    [
+        "first",  # (c,) int64 sphere i (i < j)
+        "second",  # (c,) int64 sphere j
+        "pair_start",  # (m + 1,) int64: pairs with first == i are pair_start[i]:pair_start[i+1]
+        "adjacency_start",  # (m + 1,) int64 CSR over spheres of the pairs they belong to
+        "adjacency",  # (2c,) int64 pair indices
+        "normal_force",  # (c,) N, magnitude (0 when not touching)
+        "shear_force",  # (c, 3) N on sphere i, stored history
+        "force",  # (c, 3) N total contact force on sphere i
+        "point",  # (c, 3) m contact point
+    ],
+)
+
+WallContacts = namedtuple(
+    "WallContacts",
+    [
+        "sphere",  # (cw,) int64
+        "wall",  # (cw,) int64
+        "sphere_start",  # (m + 1,) int64 CSR: contacts of sphere s, sorted by sphere
+        "normal_force",  # (cw,) N
+        "shear_force",  # (cw, 3) N on the sphere, stored history
+        "force",  # (cw, 3) N total force on the sphere
+        "point",  # (cw, 3) m
+    ],
+)
+
+Params = namedtuple(
+    "Params",
+    [
+        "dt",  # s
+        "gravity",  # (3,) m/s^2
+        "local_damping",  # alpha of F_d = -alpha |F| sign(v)
+        "damp_gravity",  # bool: damping acts on the gravity part of F too
+        "viscous_damping",  # critical ratio beta of the normal dashpot
+        "skin",  # m, Verlet skin
+        "max_overlap_ratio",  # guard: overlap / smaller radius
+        "domain_lo",  # (3,) m
+        "domain_hi",  # (3,) m
+    ],
+)
+
+# Slots of the int64 ``counters`` array shared with the kernels.
+N_PAIRS, N_WALL_PAIRS, NEED_REBUILD, REBUILDS, STEP, STATUS, STATUS_STEP, STATUS_INDEX = range(8)
+STATUS_EXTRA = 8
+N_COUNTERS = 9
+# Slots of the float64 ``accumulators`` array.
+FRICTION_DISSIPATION, LOCAL_DAMPING_DISSIPATION, VISCOUS_DISSIPATION, TIME = range(4)
+N_ACCUMULATORS = 4
+
+# Status codes set by the step loop.
+OK, NOT_FINITE, EXCESSIVE_OVERLAP, LEFT_DOMAIN, PAIR_CAPACITY, WALL_CAPACITY = range(6)
+
+
+def empty_pair_contacts(n_spheres, capacity):
+    c = int(capacity)
+    return PairContacts(
+        first=np.zeros(c, np.int64),
+        second=np.zeros(c, np.int64),
+        pair_start=np.zeros(n_spheres + 1, np.int64),
+        adjacency_start=np.zeros(n_spheres + 1, np.int64),
+        adjacency=np.zeros(2 * c, np.int64),
+        normal_force=np.zeros(c),
+        shear_force=np.zeros((c, 3)),
+        force=np.zeros((c, 3)),
+        point=np.zeros((c, 3)),
+    )
+
+
+def empty_wall_contacts(n_spheres, capacity):
+    c = int(capacity)
+    return WallContacts(
+        sphere=np.zeros(c, np.int64),
+        wall=np.zeros(c, np.int64),
+        sphere_start=np.zeros(n_spheres + 1, np.int64),
+        normal_force=np.zeros(c),
+        shear_force=np.zeros((c, 3)),
+        force=np.zeros((c, 3)),
+        point=np.zeros((c, 3)),
+    )
+
+
+def grow_pair_contacts(old, n_spheres, capacity, n_used):
+    """A larger PairContacts holding the first ``n_used`` pairs of ``old`` (history kept)."""
+    new = empty_pair_contacts(n_spheres, capacity)
+    for name in ("first", "second", "normal_force", "shear_force", "force", "point"):
+        getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
+    new.pair_start[:] = old.pair_start
+    return new
+
+
+def grow_wall_contacts(old, n_spheres, capacity, n_used):
+    new = empty_wall_contacts(n_spheres, capacity)
+    for name in ("sphere", "wall", "normal_force", "shear_force", "force", "point"):
+        getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
+    new.sphere_start[:] = old.sphere_start
+    return new

@@ -1,0 +1,97 @@
+"""Small 3-vector and quaternion helpers for the numba kernels.
+
+Vectors are passed as separate scalars and returned as tuples so that the hot loops
+allocate nothing. Quaternions are (w, x, y, z) with w the scalar part; a unit quaternion
+``q`` maps a body-frame vector ``b`` to the world frame as ``R(q) b``.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def dot(ax, ay, az, bx, by, bz):
+    return ax * bx + ay * by + az * bz
+
+
+@njit(cache=True, inline="always")
+def cross(ax, ay, az, bx, by, bz):
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(cache=True, inline="always")
+def rotate_to_world(q, bx, by, bz):
+    """R(q) b for the unit quaternion q = (w, x, y, z)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    # t = 2 (q_vec x b); R b = b + w t + q_vec x t  (two cross products, no matrix)
+    tx, ty, tz = cross(x, y, z, bx, by, bz)
+    tx, ty, tz = 2.0 * tx, 2.0 * ty, 2.0 * tz
+    ux, uy, uz = cross(x, y, z, tx, ty, tz)
+    return bx + w * tx + ux, by + w * ty + uy, bz + w * tz + uz
+
+
+@njit(cache=True, inline="always")
+def rotate_to_body(q, wx, wy, wz):
+    """R(q)^T w: the world vector w expressed in the body frame."""
+    w, x, y, z = q[0], -q[1], -q[2], -q[3]
+    tx, ty, tz = cross(x, y, z, wx, wy, wz)
+    tx, ty, tz = 2.0 * tx, 2.0 * ty, 2.0 * tz
+    ux, uy, uz = cross(x, y, z, tx, ty, tz)
+    return wx + w * tx + ux, wy + w * ty + uy, wz + w * tz + uz
+
+
+@njit(cache=True, inline="always")
+def quaternion_rate(w, x, y, z, ox, oy, oz):
+    """dq/dt = 1/2 q (0, omega_body) for the body-frame angular velocity omega_body."""
+    return (
+        0.5 * (-x * ox - y * oy - z * oz),
+        0.5 * (w * ox + y * oz - z * oy),
+        0.5 * (w * oy + z * ox - x * oz),
+        0.5 * (w * oz + x * oy - y * ox),
+    )
+
+
+def quaternion_from_matrix(rotation):
+    """Unit quaternion (w, x, y, z) of a proper rotation matrix (numpy, not jitted)."""
+    m = np.asarray(rotation, dtype=np.float64)
+    trace = np.trace(m)
+    if trace > 0.0:
+        s = 2.0 * np.sqrt(trace + 1.0)
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = [0.0, 0.0, 0.0, 0.0]
+        q[0] = (m[k, j] - m[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (m[j, i] + m[i, j]) / s
+        q[1 + k] = (m[k, i] + m[i, k]) / s
+    q = np.array(q)
+    return q / np.linalg.norm(q) * (1.0 if q[0] >= 0.0 else -1.0)
+
+
+def matrix_from_quaternion(q):
+    """Rotation matrix R(q) (numpy, not jitted)."""
+    w, x, y, z = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def random_rotation(rng):
+    """A rotation matrix drawn uniformly over SO(3) (Shoemake's method)."""
+    u1, u2, u3 = rng.random(3)
+    q = np.array(
+        [
+            np.sqrt(u1) * np.cos(2 * np.pi * u3),
+            np.sqrt(1 - u1) * np.sin(2 * np.pi * u2),
+            np.sqrt(1 - u1) * np.cos(2 * np.pi * u2),
+            np.sqrt(u1) * np.sin(2 * np.pi * u3),
+        ]
+    )
+    return matrix_from_quaternion(q)

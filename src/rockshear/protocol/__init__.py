@@ -1,0 +1,1 @@
+"""The laboratory procedure in software: shear box, specimens, servo, measurements."""

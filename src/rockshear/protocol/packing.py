@@ -1,0 +1,76 @@
+"""Placing clumps without overlap in a column above the box floor.
+
+Each parent sphere becomes a clump of a random template and a uniformly random orientation,
+scaled so that its volume equals the parent's. Clumps are inserted one by one at random
+positions in a thin horizontal band that climbs when the band is full (random sequential
+insertion), checked sphere by sphere against every clump already placed, so the column is
+overlap-free and about twice as dense as a lattice of bounding spheres.
+"""
+
+import numpy as np
+
+from ..dem.clump import scale_clump, union_mass_properties
+from ..dem.vector import random_rotation
+
+
+def _clump_in_world(template, properties, volume, rotation):
+    """Member centres (relative to the clump centroid, world axes) and radii of one clump."""
+    clump = scale_clump(template, volume, 1.0, properties)
+    body_to_world = rotation @ clump.template_to_body.T
+    return clump.offsets @ body_to_world.T, clump.radii
+
+
+def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0.001, **material):
+    """Add one clump per parent diameter; returns (template name of each clump, column top z).
+
+    ``gap`` (m) is the smallest clearance between member spheres of different clumps and
+    between clumps and the box walls. Raises ValueError if a clump cannot be placed.
+    """
+    properties = {t.name: union_mass_properties(t.centres, t.radii) for t in templates}
+    placed_centres = np.empty((0, 3))
+    placed_radii = np.empty(0)
+    band_floor = 0.0
+    names = []
+    for d in diameters:
+        template = templates[rng.integers(len(templates))]
+        rotation = random_rotation(rng)
+        offsets, radii = _clump_in_world(
+            template, properties[template.name], np.pi / 6.0 * d**3, rotation
+        )
+        low = (offsets - radii[:, None]).min(axis=0) - gap
+        high = (offsets + radii[:, None]).max(axis=0) + gap
+        band = high[2] - low[2]
+        for attempt in range(10_000):
+            centre = np.array(
+                [
+                    rng.uniform(-low[0], box.length - high[0]),
+                    rng.uniform(-low[1], box.width - high[1]),
+                    band_floor - low[2] + rng.uniform(0.0, band),
+                ]
+            )
+            members = centre + offsets
+            nearby = np.abs(placed_centres[:, 2] - centre[2]) < band + 2 * radii.max() + gap
+            if nearby.any():
+                others = placed_centres[nearby]
+                clearance = (
+                    np.linalg.norm(members[:, None, :] - others[None, :, :], axis=2)
+                    - radii[:, None]
+                    - placed_radii[nearby][None, :]
+                )
+                if clearance.min() < gap:
+                    if attempt % 40 == 39:
+                        band_floor += 0.1 * d  # this band is full: climb
+                    continue
+            break
+        else:
+            raise ValueError("packing: could not place a clump after 10000 attempts")
+        if centre[2] + high[2] > box.wall_height:
+            raise ValueError(
+                f"packing: the column reaches z = {centre[2] + high[2]:.3f} m, above the box walls"
+                f" (wall_height = {box.wall_height} m)"
+            )
+        scene.add_clump(template.name, centre, np.pi / 6.0 * d**3, density, rotation, **material)
+        placed_centres = np.vstack([placed_centres, members])
+        placed_radii = np.concatenate([placed_radii, radii])
+        names.append(template.name)
+    return names, float((placed_centres[:, 2] + placed_radii).max())
