@@ -96,13 +96,50 @@ def contact_point_velocity(bodies, b, px, py, pz):
     return v[b, 0] + cx, v[b, 1] + cy, v[b, 2] + cz
 
 
+@njit(cache=True, inline="always")
+def _open_contact(contacts, k, shear_stiffness):
+    """Zero an opened contact; returns the shear-spring energy it held (lost to friction)."""
+    f0, f1, f2 = contacts.shear_force[k, 0], contacts.shear_force[k, 1], contacts.shear_force[k, 2]
+    for d in range(3):
+        contacts.shear_force[k, d] = 0.0
+        contacts.force[k, d] = 0.0
+    contacts.normal_force[k] = 0.0
+    return (f0 * f0 + f1 * f1 + f2 * f2) / (2.0 * shear_stiffness)
+
+
+@njit(cache=True, inline="always")
+def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
+    """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
+    pairs.slot_force[slot, 0], pairs.slot_force[slot, 1], pairs.slot_force[slot, 2] = fx, fy, fz
+    tx, ty, tz = cross(
+        cx - bodies.position[b, 0],
+        cy - bodies.position[b, 1],
+        cz - bodies.position[b, 2],
+        fx,
+        fy,
+        fz,
+    )
+    pairs.slot_torque[slot, 0], pairs.slot_torque[slot, 1], pairs.slot_torque[slot, 2] = tx, ty, tz
+
+
+@njit(cache=True, inline="always")
+def _was_touching(contacts, k):
+    """A contact holds a force from the previous step (the dashpot may clip Fn to zero)."""
+    fs = contacts.shear_force
+    return contacts.normal_force[k] != 0.0 or fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0
+
+
 @njit(cache=True)
-def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators, counters):
-    """Forces of every listed sphere pair; returns the first pair whose overlap is excessive, or -1."""
+def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
+    """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1."""
     dt = params.dt
     beta = params.viscous_damping
     bad_pair = -1
-    x = spheres.position
+    x, radius, body = spheres.position, spheres.radius, spheres.body
+    w = bodies.angular_velocity
+    fs = pairs.shear_force
+    friction_work = 0.0
+    viscous_work = 0.0
     for p in range(n_pairs):
         i = pairs.first[p]
         j = pairs.second[p]
@@ -110,58 +147,59 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators, 
         dy = x[i, 1] - x[j, 1]
         dz = x[i, 2] - x[j, 2]
         distance_sq = dx * dx + dy * dy + dz * dz
-        reach = spheres.radius[i] + spheres.radius[j]
-        ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
+        reach = radius[i] + radius[j]
         if distance_sq >= reach * reach:
-            fs = pairs.shear_force[p]
-            if pairs.normal_force[p] != 0.0 or fs[0] != 0.0 or fs[1] != 0.0 or fs[2] != 0.0:
+            if _was_touching(pairs, p):
                 # the shear spring's energy is lost when the contact opens
-                accumulators[0] += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
-                fs[:] = 0.0
-                pairs.force[p, :] = 0.0
-                pairs.normal_force[p] = 0.0
+                ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
+                friction_work += _open_contact(pairs, p, ks)
+                for slot in (pairs.slot_of_first[p], pairs.slot_of_second[p]):
+                    for d in range(3):
+                        pairs.slot_force[slot, d] = 0.0
+                        pairs.slot_torque[slot, d] = 0.0
             continue
         distance = math.sqrt(distance_sq)
         overlap = reach - distance
-        if overlap > params.max_overlap_ratio * min(spheres.radius[i], spheres.radius[j]):
-            if bad_pair < 0:
-                bad_pair = p
+        if overlap > params.max_overlap_ratio * min(radius[i], radius[j]) and bad_pair < 0:
+            bad_pair = p
         nx, ny, nz = dx / distance, dy / distance, dz / distance
         # contact point in the middle of the overlap
-        arm = spheres.radius[j] - 0.5 * overlap
+        arm = radius[j] - 0.5 * overlap
         cx, cy, cz = x[j, 0] + arm * nx, x[j, 1] + arm * ny, x[j, 2] + arm * nz
-        bi = spheres.body[i]
-        bj = spheres.body[j]
+        bi = body[i]
+        bj = body[j]
         vix, viy, viz = contact_point_velocity(bodies, bi, cx, cy, cz)
         vjx, vjy, vjz = contact_point_velocity(bodies, bj, cx, cy, cz)
         rvx, rvy, rvz = vix - vjx, viy - vjy, viz - vjz
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
         kn = series_stiffness(spheres.normal_stiffness[i], spheres.normal_stiffness[j])
+        ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
         dashpot = 0.0
         if beta > 0.0:
             mi = bodies.mass[bi]
             mj = bodies.mass[bj]
             dashpot = 2.0 * beta * math.sqrt(mi * mj / (mi + mj) * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        accumulators[2] -= (fn - elastic) * vn * dt
-        w = bodies.angular_velocity
+        viscous_work -= (fn - elastic) * vn * dt
         spin = 0.5 * (
             dot(w[bi, 0], w[bi, 1], w[bi, 2], nx, ny, nz)
             + dot(w[bj, 0], w[bj, 1], w[bj, 2], nx, ny, nz)
         )
-        fs = pairs.shear_force[p]
-        fx, fy, fz = turn_into_tangent_plane(fs[0], fs[1], fs[2], nx, ny, nz, spin * dt)
+        fx, fy, fz = turn_into_tangent_plane(fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, spin * dt)
         mu = min(spheres.friction[i], spheres.friction[j])
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
-        accumulators[0] += slip
-        fs[0], fs[1], fs[2] = fx, fy, fz
+        friction_work += slip
+        fs[p, 0], fs[p, 1], fs[p, 2] = fx, fy, fz
         pairs.normal_force[p] = fn
-        pairs.force[p, 0] = fn * nx + fx
-        pairs.force[p, 1] = fn * ny + fy
-        pairs.force[p, 2] = fn * nz + fz
+        gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
+        pairs.force[p, 0], pairs.force[p, 1], pairs.force[p, 2] = gx, gy, gz
         pairs.point[p, 0], pairs.point[p, 1], pairs.point[p, 2] = cx, cy, cz
+        _write_slot(pairs, pairs.slot_of_first[p], bodies, bi, cx, cy, cz, gx, gy, gz)
+        _write_slot(pairs, pairs.slot_of_second[p], bodies, bj, cx, cy, cz, -gx, -gy, -gz)
+    accumulators[0] += friction_work
+    accumulators[2] += viscous_work
     return bad_pair
 
 
@@ -203,12 +241,10 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         r = spheres.radius[s]
         ks = series_stiffness(spheres.shear_stiffness[s], walls.shear_stiffness[w])
         if height <= 0.0 or distance_sq >= r * r or distance_sq == 0.0:
-            fs = contacts.shear_force[k]
-            if contacts.normal_force[k] != 0.0 or fs[0] != 0.0 or fs[1] != 0.0 or fs[2] != 0.0:
-                accumulators[0] += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
-                fs[:] = 0.0
-                contacts.force[k, :] = 0.0
-                contacts.normal_force[k] = 0.0
+            if _was_touching(contacts, k):
+                accumulators[0] += _open_contact(contacts, k, ks)
+                for d in range(3):
+                    contacts.torque[k, d] = 0.0
             continue
         distance = math.sqrt(distance_sq)
         overlap = r - distance
@@ -230,18 +266,27 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         accumulators[2] -= (fn - elastic) * vn * dt
         av = bodies.angular_velocity
         spin = 0.5 * dot(av[b, 0], av[b, 1], av[b, 2], nx, ny, nz)
-        fs = contacts.shear_force[k]
-        fx, fy, fz = turn_into_tangent_plane(fs[0], fs[1], fs[2], nx, ny, nz, spin * dt)
+        fs = contacts.shear_force
+        fx, fy, fz = turn_into_tangent_plane(fs[k, 0], fs[k, 1], fs[k, 2], nx, ny, nz, spin * dt)
         mu = min(spheres.friction[s], walls.friction[w])
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
         accumulators[0] += slip
-        fs[0], fs[1], fs[2] = fx, fy, fz
+        fs[k, 0], fs[k, 1], fs[k, 2] = fx, fy, fz
         contacts.normal_force[k] = fn
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
         contacts.force[k, 0], contacts.force[k, 1], contacts.force[k, 2] = gx, gy, gz
         contacts.point[k, 0], contacts.point[k, 1], contacts.point[k, 2] = cx, cy, cz
+        tx, ty, tz = cross(
+            cx - bodies.position[b, 0],
+            cy - bodies.position[b, 1],
+            cz - bodies.position[b, 2],
+            gx,
+            gy,
+            gz,
+        )
+        contacts.torque[k, 0], contacts.torque[k, 1], contacts.torque[k, 2] = tx, ty, tz
         # the wall feels the reaction; its work on the particles is F . v_wall dt
         walls.force[w, 0] -= gx
         walls.force[w, 1] -= gy

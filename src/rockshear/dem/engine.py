@@ -73,7 +73,7 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
             counters[S.NEED_REBUILD] = 0
             counters[S.REBUILDS] += 1
         bad = sphere_sphere_forces(
-            bodies, spheres, pairs, counters[S.N_PAIRS], params, accumulators, counters
+            bodies, spheres, pairs, counters[S.N_PAIRS], params, accumulators
         )
         if bad >= 0:
             counters[S.STATUS] = S.EXCESSIVE_OVERLAP
@@ -112,7 +112,7 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
 
 @njit(cache=True)
 def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts):
-    """Energy stored in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks)."""
+    """Energy in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks)."""
     energy = 0.0
     x = spheres.position
     for p in range(n_pairs):
@@ -302,6 +302,58 @@ class Simulation:
 
     def set_wall_velocity(self, wall, velocity):
         self.walls.velocity[wall, :] = velocity
+
+    def place_wall(self, wall, centre):
+        """Move a wall to a new centre at once (the neighbour lists are rebuilt)."""
+        self.walls.centre[wall, :] = centre
+        self.counters[S.NEED_REBUILD] = 1
+
+    def set_friction(self, friction):
+        """Set the Coulomb coefficient of every particle (e.g. after frictionless deposition)."""
+        if not friction >= 0.0:
+            raise ValueError(f"friction must be >= 0, got {friction}")
+        self.spheres.friction[:] = friction
+
+    def set_gravity(self, gravity):
+        """Change gravity; the energy budget restarts (gravity work is m g . displacement)."""
+        self.params.gravity[:] = gravity
+        self.reset_energy()
+
+    # --- checkpoints -------------------------------------------------------------------
+    _STATE_GROUPS = ("bodies", "spheres", "walls", "pairs", "wall_contacts")
+
+    def state_arrays(self):
+        """Every array of the dynamic state, as {"group.field": array} (copies)."""
+        arrays = {}
+        for group in self._STATE_GROUPS:
+            record = getattr(self, group)
+            for field in record._fields:
+                arrays[f"{group}.{field}"] = getattr(record, field).copy()
+        arrays["counters"] = self.counters.copy()
+        arrays["accumulators"] = self.accumulators.copy()
+        arrays["params.gravity"] = self.params.gravity.copy()
+        arrays["energy.reference_position"] = self._reference_position.copy()
+        arrays["energy.reference"] = np.array(list(self._reference_energy.values()))
+        return arrays
+
+    def restore_state(self, arrays):
+        """Continue from ``state_arrays()`` output; the scene must be the same."""
+        for group in self._STATE_GROUPS:
+            record = getattr(self, group)
+            values = {f: np.array(arrays[f"{group}.{f}"]) for f in record._fields}
+            for f in ("mass", "radius", "first_sphere", "body"):
+                if f in values and values[f].shape != getattr(record, f).shape:
+                    raise ValueError(f"checkpoint does not match the scene ({group}.{f} differs)")
+            setattr(self, group, type(record)(**values))
+        self.counters[:] = arrays["counters"]
+        self.accumulators[:] = arrays["accumulators"]
+        self.params.gravity[:] = arrays["params.gravity"]
+        self._reference_position = np.array(arrays["energy.reference_position"])
+        self._reference_energy = dict(
+            zip(
+                self._reference_energy, np.asarray(arrays["energy.reference"]).tolist(), strict=True
+            )
+        )
 
     # --- energy --------------------------------------------------------------------------
     def reset_energy(self):

@@ -20,55 +20,42 @@ import math
 
 from numba import njit
 
-from .vector import cross, quaternion_rate, rotate_to_body, rotate_to_world
+from .vector import quaternion_rate, rotate_to_body, rotate_to_world
 
 
 @njit(cache=True)
 def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
-    """Gather contact forces and torques onto bodies in a fixed order (no racing scatter)."""
-    n = bodies.mass.shape[0]
-    for b in range(n):
+    """Gather contact forces and torques onto bodies in a fixed order (no racing scatter).
+
+    Each contact has already written its force and moment into slots of its own; the slots
+    of one body's member spheres form one contiguous range, summed here in order.
+    """
+    first_sphere = bodies.first_sphere
+    slot_start, slot_force, slot_torque = pairs.slot_start, pairs.slot_force, pairs.slot_torque
+    wall_start, wall_force, wall_torque = (
+        wall_contacts.sphere_start,
+        wall_contacts.force,
+        wall_contacts.torque,
+    )
+    for b in range(bodies.mass.shape[0]):
         m = bodies.mass[b]
         fx, fy, fz = m * gravity[0], m * gravity[1], m * gravity[2]
         tx = ty = tz = 0.0
-        xb, yb, zb = bodies.position[b, 0], bodies.position[b, 1], bodies.position[b, 2]
-        for s in range(bodies.first_sphere[b], bodies.first_sphere[b + 1]):
-            for k in range(pairs.adjacency_start[s], pairs.adjacency_start[s + 1]):
-                p = pairs.adjacency[k]
-                if pairs.normal_force[p] == 0.0:
-                    continue
-                sign = 1.0 if pairs.first[p] == s else -1.0
-                gx = sign * pairs.force[p, 0]
-                gy = sign * pairs.force[p, 1]
-                gz = sign * pairs.force[p, 2]
-                fx += gx
-                fy += gy
-                fz += gz
-                cx, cy, cz = cross(
-                    pairs.point[p, 0] - xb,
-                    pairs.point[p, 1] - yb,
-                    pairs.point[p, 2] - zb,
-                    gx,
-                    gy,
-                    gz,
-                )
-                tx += cx
-                ty += cy
-                tz += cz
-            for k in range(wall_contacts.sphere_start[s], wall_contacts.sphere_start[s + 1]):
-                if wall_contacts.normal_force[k] == 0.0:
-                    continue
-                gx = wall_contacts.force[k, 0]
-                gy = wall_contacts.force[k, 1]
-                gz = wall_contacts.force[k, 2]
-                fx += gx
-                fy += gy
-                fz += gz
-                pt = wall_contacts.point
-                cx, cy, cz = cross(pt[k, 0] - xb, pt[k, 1] - yb, pt[k, 2] - zb, gx, gy, gz)
-                tx += cx
-                ty += cy
-                tz += cz
+        # open contacts hold zero slots: summing them beats an unpredictable branch
+        for k in range(slot_start[first_sphere[b]], slot_start[first_sphere[b + 1]]):
+            fx += slot_force[k, 0]
+            fy += slot_force[k, 1]
+            fz += slot_force[k, 2]
+            tx += slot_torque[k, 0]
+            ty += slot_torque[k, 1]
+            tz += slot_torque[k, 2]
+        for k in range(wall_start[first_sphere[b]], wall_start[first_sphere[b + 1]]):
+            fx += wall_force[k, 0]
+            fy += wall_force[k, 1]
+            fz += wall_force[k, 2]
+            tx += wall_torque[k, 0]
+            ty += wall_torque[k, 1]
+            tz += wall_torque[k, 2]
         bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2] = fx, fy, fz
         bodies.torque[b, 0], bodies.torque[b, 1], bodies.torque[b, 2] = tx, ty, tz
 
@@ -105,44 +92,48 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
 @njit(cache=True)
 def rotate_bodies(bodies, dt, alpha, accumulators):
     dissipated = 0.0
+    q = bodies.quaternion
+    inertia = bodies.principal_inertia
+    L = bodies.angular_momentum
+    w = bodies.angular_velocity
     for b in range(bodies.mass.shape[0]):
-        q = bodies.quaternion[b]
-        inertia = bodies.principal_inertia[b]
-        L = bodies.angular_momentum[b]
-        w = bodies.angular_velocity[b]
         t0 = bodies.torque[b, 0]
         t1 = bodies.torque[b, 1]
         t2 = bodies.torque[b, 2]
-        d0, d1, d2 = _damped(t0, w[0], alpha), _damped(t1, w[1], alpha), _damped(t2, w[2], alpha)
+        d0 = _damped(t0, w[b, 0], alpha)
+        d1 = _damped(t1, w[b, 1], alpha)
+        d2 = _damped(t2, w[b, 2], alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
+        q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
+        i0, i1, i2 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
         # angular momentum and body angular velocity at time t
         lb0, lb1, lb2 = rotate_to_body(
-            q, L[0] + 0.5 * dt * t0, L[1] + 0.5 * dt * t1, L[2] + 0.5 * dt * t2
+            q0,
+            q1,
+            q2,
+            q3,
+            L[b, 0] + 0.5 * dt * t0,
+            L[b, 1] + 0.5 * dt * t1,
+            L[b, 2] + 0.5 * dt * t2,
         )
-        r0, r1, r2, r3 = quaternion_rate(
-            q[0], q[1], q[2], q[3], lb0 / inertia[0], lb1 / inertia[1], lb2 / inertia[2]
-        )
-        h0 = q[0] + 0.5 * dt * r0
-        h1 = q[1] + 0.5 * dt * r1
-        h2 = q[2] + 0.5 * dt * r2
-        h3 = q[3] + 0.5 * dt * r3
-        L[0] += dt * t0
-        L[1] += dt * t1
-        L[2] += dt * t2
-        lb0, lb1, lb2 = rotate_to_body(q, L[0], L[1], L[2])
-        o0, o1, o2 = lb0 / inertia[0], lb1 / inertia[1], lb2 / inertia[2]
+        r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 / i0, lb1 / i1, lb2 / i2)
+        h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
+        h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
+        L[b, 0] += dt * t0
+        L[b, 1] += dt * t1
+        L[b, 2] += dt * t2
+        lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
+        o0, o1, o2 = lb0 / i0, lb1 / i1, lb2 / i2
         r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, o0, o1, o2)
-        q0 = q[0] + dt * r0
-        q1 = q[1] + dt * r1
-        q2 = q[2] + dt * r2
-        q3 = q[3] + dt * r3
+        q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
         norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        q[0], q[1], q[2], q[3] = q0 / norm, q1 / norm, q2 / norm, q3 / norm
-        w_new0, w_new1, w_new2 = rotate_to_world(q, o0, o1, o2)
+        q0, q1, q2, q3 = q0 / norm, q1 / norm, q2 / norm, q3 / norm
+        q[b, 0], q[b, 1], q[b, 2], q[b, 3] = q0, q1, q2, q3
+        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, o0, o1, o2)
         dissipated -= (
-            d0 * 0.5 * (w[0] + w_new0) + d1 * 0.5 * (w[1] + w_new1) + d2 * 0.5 * (w[2] + w_new2)
+            d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)
         ) * dt
-        w[0], w[1], w[2] = w_new0, w_new1, w_new2
+        w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
     accumulators[1] += dissipated
 
 
@@ -150,18 +141,20 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
 def place_member_spheres(bodies, spheres):
     """World centres of member spheres; returns the largest squared displacement since rebuild."""
     largest = 0.0
+    q = bodies.quaternion
+    offset = spheres.offset
+    x = spheres.position
+    x0 = spheres.position_at_rebuild
     for b in range(bodies.mass.shape[0]):
-        q = bodies.quaternion[b]
+        q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         for s in range(bodies.first_sphere[b], bodies.first_sphere[b + 1]):
-            ox, oy, oz = rotate_to_world(
-                q, spheres.offset[s, 0], spheres.offset[s, 1], spheres.offset[s, 2]
+            ox, oy, oz = rotate_to_world(q0, q1, q2, q3, offset[s, 0], offset[s, 1], offset[s, 2])
+            x[s, 0] = bodies.position[b, 0] + ox
+            x[s, 1] = bodies.position[b, 1] + oy
+            x[s, 2] = bodies.position[b, 2] + oz
+            moved = (
+                (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
             )
-            x = bodies.position[b, 0] + ox
-            y = bodies.position[b, 1] + oy
-            z = bodies.position[b, 2] + oz
-            spheres.position[s, 0], spheres.position[s, 1], spheres.position[s, 2] = x, y, z
-            r0 = spheres.position_at_rebuild[s]
-            moved = (x - r0[0]) ** 2 + (y - r0[1]) ** 2 + (z - r0[2]) ** 2
             if moved > largest:
                 largest = moved
     return largest
@@ -172,10 +165,10 @@ def move_walls(walls, dt):
     """Translate walls at their prescribed velocity; returns the largest travel since rebuild."""
     largest = 0.0
     for w in range(walls.centre.shape[0]):
-        v = walls.velocity[w]
-        walls.centre[w, 0] += v[0] * dt
-        walls.centre[w, 1] += v[1] * dt
-        walls.centre[w, 2] += v[2] * dt
-        walls.travel_since_rebuild[w] += math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2) * dt
+        v0, v1, v2 = walls.velocity[w, 0], walls.velocity[w, 1], walls.velocity[w, 2]
+        walls.centre[w, 0] += v0 * dt
+        walls.centre[w, 1] += v1 * dt
+        walls.centre[w, 2] += v2 * dt
+        walls.travel_since_rebuild[w] += math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) * dt
         largest = max(largest, walls.travel_since_rebuild[w])
     return largest

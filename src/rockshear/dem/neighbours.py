@@ -160,9 +160,13 @@ def _carry_wall_history(contacts, n_old, sphere, wall, n_new):
 
 
 @njit(cache=True)
-def _build_adjacency(pairs, n_pairs, n_spheres):
-    """CSR of the pairs each sphere belongs to, in increasing pair order (fixed gather order)."""
-    start = pairs.adjacency_start
+def _assign_force_slots(pairs, n_pairs, n_spheres):
+    """Give each pair one force slot per sphere, grouped by sphere in increasing pair order.
+
+    A pair writes its action and reaction into its own two slots (no two pairs share one,
+    so the writes never race) and a body sums its spheres' slots in this fixed order.
+    """
+    start = pairs.slot_start
     start[:] = 0
     for p in range(n_pairs):
         start[pairs.first[p] + 1] += 1
@@ -173,10 +177,12 @@ def _build_adjacency(pairs, n_pairs, n_spheres):
     for p in range(n_pairs):
         i = pairs.first[p]
         j = pairs.second[p]
-        pairs.adjacency[fill[i]] = p
+        pairs.slot_of_first[p] = fill[i]
         fill[i] += 1
-        pairs.adjacency[fill[j]] = p
+        pairs.slot_of_second[p] = fill[j]
         fill[j] += 1
+    pairs.slot_force[: 2 * n_pairs] = 0.0
+    pairs.slot_torque[: 2 * n_pairs] = 0.0
 
 
 @njit(cache=True)
@@ -200,7 +206,7 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     pairs.shear_force[:n_pairs] = shear
     pairs.normal_force[:n_pairs] = normal
     pairs.force[:n_pairs] = 0.0
-    _build_adjacency(pairs, n_pairs, m)
+    _assign_force_slots(pairs, n_pairs, m)
     wshear, wnormal = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
     wall_contacts.sphere[:n_walls] = sphere[:n_walls]
     wall_contacts.wall[:n_walls] = wall[:n_walls]
@@ -208,6 +214,7 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     wall_contacts.shear_force[:n_walls] = wshear
     wall_contacts.normal_force[:n_walls] = wnormal
     wall_contacts.force[:n_walls] = 0.0
+    wall_contacts.torque[:n_walls] = 0.0
     counters[0] = n_pairs
     counters[1] = n_walls
     spheres.position_at_rebuild[:, :] = spheres.position

@@ -179,7 +179,7 @@ class Scene:
         velocity=(0.0, 0.0, 0.0),
     ):
         """A rectangle: centre, unit normal (towards the particles), one in-plane unit axis
-        ``axis_u`` and the half extents along axis_u and axis_v = normal x axis_u. Returns its index."""
+        ``axis_u``, half extents along axis_u and axis_v = normal x axis_u. Returns its index."""
         owner = f"wall {len(self._walls)}"
         normal = _unit(normal, "normal", owner)
         axis_u = _unit(axis_u, "axis_u", owner)

@@ -66,8 +66,11 @@ PairContacts = namedtuple(
         "first",  # (c,) int64 sphere i (i < j)
         "second",  # (c,) int64 sphere j
         "pair_start",  # (m + 1,) int64: pairs with first == i are pair_start[i]:pair_start[i+1]
-        "adjacency_start",  # (m + 1,) int64 CSR over spheres of the pairs they belong to
-        "adjacency",  # (2c,) int64 pair indices
+        "slot_start",  # (m + 1,) int64 CSR: force slots of sphere s are slot_start[s]:[s+1]
+        "slot_of_first",  # (c,) int64 the slot where pair p writes its action on sphere i
+        "slot_of_second",  # (c,) int64 ... and its reaction on sphere j
+        "slot_force",  # (2c, 3) N, force of one pair on one sphere
+        "slot_torque",  # (2c, 3) N m, its moment about that sphere's body centroid
         "normal_force",  # (c,) N, magnitude (0 when not touching)
         "shear_force",  # (c, 3) N on sphere i, stored history
         "force",  # (c, 3) N total contact force on sphere i
@@ -84,6 +87,7 @@ WallContacts = namedtuple(
         "normal_force",  # (cw,) N
         "shear_force",  # (cw, 3) N on the sphere, stored history
         "force",  # (cw, 3) N total force on the sphere
+        "torque",  # (cw, 3) N m, its moment about the sphere's body centroid
         "point",  # (cw, 3) m
     ],
 )
@@ -121,8 +125,11 @@ def empty_pair_contacts(n_spheres, capacity):
         first=np.zeros(c, np.int64),
         second=np.zeros(c, np.int64),
         pair_start=np.zeros(n_spheres + 1, np.int64),
-        adjacency_start=np.zeros(n_spheres + 1, np.int64),
-        adjacency=np.zeros(2 * c, np.int64),
+        slot_start=np.zeros(n_spheres + 1, np.int64),
+        slot_of_first=np.zeros(c, np.int64),
+        slot_of_second=np.zeros(c, np.int64),
+        slot_force=np.zeros((2 * c, 3)),
+        slot_torque=np.zeros((2 * c, 3)),
         normal_force=np.zeros(c),
         shear_force=np.zeros((c, 3)),
         force=np.zeros((c, 3)),
@@ -139,6 +146,7 @@ def empty_wall_contacts(n_spheres, capacity):
         normal_force=np.zeros(c),
         shear_force=np.zeros((c, 3)),
         force=np.zeros((c, 3)),
+        torque=np.zeros((c, 3)),
         point=np.zeros((c, 3)),
     )
 
@@ -154,7 +162,7 @@ def grow_pair_contacts(old, n_spheres, capacity, n_used):
 
 def grow_wall_contacts(old, n_spheres, capacity, n_used):
     new = empty_wall_contacts(n_spheres, capacity)
-    for name in ("sphere", "wall", "normal_force", "shear_force", "force", "point"):
+    for name in ("sphere", "wall", "normal_force", "shear_force", "force", "torque", "point"):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.sphere_start[:] = old.sphere_start
     return new

@@ -20,9 +20,8 @@ def cross(ax, ay, az, bx, by, bz):
 
 
 @njit(cache=True, inline="always")
-def rotate_to_world(q, bx, by, bz):
+def rotate_to_world(w, x, y, z, bx, by, bz):
     """R(q) b for the unit quaternion q = (w, x, y, z)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
     # t = 2 (q_vec x b); R b = b + w t + q_vec x t  (two cross products, no matrix)
     tx, ty, tz = cross(x, y, z, bx, by, bz)
     tx, ty, tz = 2.0 * tx, 2.0 * ty, 2.0 * tz
@@ -31,9 +30,9 @@ def rotate_to_world(q, bx, by, bz):
 
 
 @njit(cache=True, inline="always")
-def rotate_to_body(q, wx, wy, wz):
+def rotate_to_body(w, x, y, z, wx, wy, wz):
     """R(q)^T w: the world vector w expressed in the body frame."""
-    w, x, y, z = q[0], -q[1], -q[2], -q[3]
+    x, y, z = -x, -y, -z
     tx, ty, tz = cross(x, y, z, wx, wy, wz)
     tx, ty, tz = 2.0 * tx, 2.0 * ty, 2.0 * tz
     ux, uy, uz = cross(x, y, z, tx, ty, tz)

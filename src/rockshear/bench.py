@@ -1,0 +1,149 @@
+"""`rockshear bench`: engine throughput on a dense gradation-A-like packing in the shear box.
+
+The packing (about 700 clumps of 4 templates, or as many single spheres, parent diameters
+0.025-0.035 m, seed fixed) is built once and cached; building it is not timed. The timed
+part runs a fixed number of steps with the upper box and top plate moving in +y at
+0.05 m/s (kn = 1e8 N/m, walls 1e9 N/m, friction 0.6), after one untimed step so that JIT
+compilation is excluded.
+"""
+
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .dem.clump import ClumpTemplate
+from .dem.engine import Simulation
+from .dem.scene import Scene
+from .protocol.packing import place_clumps_in_column
+from .protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
+from .templates import default_templates
+
+SHEAR_VELOCITY = 0.05  # m/s
+PARTICLE_STIFFNESS = 1e8  # N/m
+WALL_STIFFNESS = 1e9  # N/m
+FRICTION = 0.6
+SOLID_DENSITY = 2650.0  # kg/m^3
+N_PARENTS = 700
+SEED = 20140601
+
+
+def _cache_dir():
+    root = os.environ.get("XDG_CACHE_HOME", os.path.join(os.path.expanduser("~"), ".cache"))
+    return Path(root) / "rockshear" / "bench"
+
+
+def build_scene(particles="clumps", n_parents=N_PARENTS, seed=SEED):
+    """The bench scene before deposition: (scene, box, wall indices)."""
+    if particles not in ("clumps", "spheres"):
+        raise ValueError(f"--particles must be 'clumps' or 'spheres', got {particles!r}")
+    rng = np.random.default_rng(seed)
+    box = ShearBox(wall_height=0.7)
+    scene = Scene(*box.domain())
+    templates = default_templates()
+    for t in templates:
+        scene.add_template(t)
+    diameters = np.clip(rng.normal(0.03, 0.0025, n_parents), 0.025, 0.035)
+    material = dict(normal_stiffness=PARTICLE_STIFFNESS, friction=0.0)
+    if particles == "spheres":
+        # a one-member template: a clump equal to its parent sphere
+        templates = [ClumpTemplate("sphere", np.zeros((1, 3)), np.array([0.5]))]
+        scene.add_template(templates[0])
+    _, top = place_clumps_in_column(
+        scene, box, diameters, templates, rng, SOLID_DENSITY, **material
+    )
+    walls = box.add_walls(scene, top + 0.005, normal_stiffness=WALL_STIFFNESS, friction=0.0)
+    return scene, box, walls
+
+
+def dense_packing(particles="clumps", progress=print):
+    """A Simulation holding the dense packing, from the cache when possible."""
+    scene, box, walls = build_scene(particles)
+    sim = Simulation(scene, damp_gravity=False, time_step_safety=0.5)
+    # the key changes with the version and with the layout of the state arrays
+    layout = ",".join(sorted(sim.state_arrays()))
+    recipe = f"{__version__}-{particles}-{N_PARENTS}-{SEED}-{layout}"
+    key = hashlib.sha1(recipe.encode()).hexdigest()[:12]
+    path = _cache_dir() / f"packing-{particles}-{key}.npz"
+    if path.exists():
+        with np.load(path) as data:
+            sim.restore_state(dict(data))
+        return sim, box, walls
+    progress(f"building the bench packing ({particles}, once; cached in {path}) ...")
+    deposit_and_compact(sim, box, walls, progress)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **sim.state_arrays())
+    os.replace(tmp, path)
+    return sim, box, walls
+
+
+def deposit_and_compact(sim, box, walls, progress):
+    """Frictionless fall under strong gravity, then the top plate pushes down to H = 0.20 m."""
+    top = walls["top_plate"]
+    sim.set_gravity((0.0, 0.0, -4 * 9.81))  # a faster fall: the bench only needs a dense packing
+    sim.run(int(0.15 / sim.dt))
+    surface = float((sim.spheres.position[:, 2] + sim.spheres.radius).max())
+    sim.place_wall(top, (box.length / 2, box.width / 2, surface + 0.001))
+    sim.set_wall_velocity(top, (0.0, 0.0, -1.0))
+    while sim.walls.centre[top, 2] > box.height:
+        sim.run(200)
+    sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
+    sim.set_gravity((0.0, 0.0, -9.81))
+    sim.set_friction(FRICTION)
+    sim.run(5000)
+    progress(f"packing ready at t = {sim.time:.3f} s, {sim.step} steps")
+
+
+def run_benchmark(particles="clumps", steps=20000, progress=print):
+    sim, box, walls = dense_packing(particles, progress)
+    for name in MOVING_WITH_UPPER_BOX:
+        sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
+    sim.run(1)  # compile (or load the cache) outside the timing
+    rebuilds = sim.n_rebuilds
+    start = time.perf_counter()
+    sim.run(steps)
+    wall_s = time.perf_counter() - start
+    n_spheres = int(sim.spheres.radius.shape[0])
+    n_bodies = int(sim.bodies.mass.shape[0])
+    pair_contacts, wall_contacts = sim.contact_count()
+    return {
+        "particles": particles,
+        "bodies": n_bodies,
+        "spheres": n_spheres,
+        "steps": int(steps),
+        "dt": sim.dt,
+        "wall_s": wall_s,
+        "steps_per_s": steps / wall_s,
+        "sphere_steps_per_s": steps * n_spheres / wall_s,
+        "body_steps_per_s": steps * n_bodies / wall_s,
+        "contacts": pair_contacts + wall_contacts,
+        "contacts_per_sphere": 2.0 * pair_contacts / n_spheres + wall_contacts / n_spheres,
+        "rebuilds": sim.n_rebuilds - rebuilds,
+        "threads": 1,
+    }
+
+
+def format_report(r):
+    return "\n".join(
+        [
+            f"rockshear bench ({r['particles']}): {r['bodies']} bodies, {r['spheres']} spheres",
+            f"  dt                  {r['dt']:.3e} s",
+            f"  steps               {r['steps']} in {r['wall_s']:.2f} s ({r['steps_per_s']:.0f}/s)",
+            f"  sphere-steps/s      {r['sphere_steps_per_s']:.3e}",
+            f"  body-steps/s        {r['body_steps_per_s']:.3e}",
+            f"  contacts/sphere     {r['contacts_per_sphere']:.2f}",
+            f"  neighbour rebuilds  {r['rebuilds']}",
+        ]
+    )
+
+
+def main(particles, steps, as_json):
+    import sys
+
+    result = run_benchmark(particles, steps, progress=lambda m: print(m, file=sys.stderr))
+    print(json.dumps(result) if as_json else format_report(result))
