@@ -164,7 +164,7 @@ class Simulation:
     Parameters: ``dt`` in s (None: automatic, ``time_step_safety`` x the critical step),
     ``gravity`` m/s^2, ``local_damping`` alpha (PFC default 0.7), ``damp_gravity`` whether
     the local damping acts on gravity too (PFC: yes; deposition: no), ``viscous_damping`` the
-    critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.2 x mean radius),
+    critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.1 x mean radius),
     ``max_overlap_ratio`` the guard on overlap / smaller radius.
     """
 
@@ -201,7 +201,7 @@ class Simulation:
                 f"({self.critical_dt_reason}); use dt <= {self.critical_dt:.3g} s or dt=None"
             )
         if skin is None:
-            skin = 0.2 * float(self.spheres.radius.mean())
+            skin = 0.1 * float(self.spheres.radius.mean())
         if not skin > 0.0:
             raise ValueError(f"skin must be positive, got {skin}")
         self.params = S.Params(

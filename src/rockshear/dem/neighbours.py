@@ -69,37 +69,28 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
     first = np.empty(capacity, np.int64)
     second = np.empty(capacity, np.int64)
     pair_start = np.zeros(m + 1, np.int64)
-    # neighbours of one sphere, sorted so that the list order does not depend on the grid
-    found = np.empty(m, np.int64)
     n = 0
     for i in range(m):
         pair_start[i] = min(n, capacity)
-        n_found = 0
-        for ax in range(max(cell_of_sphere[i, 0] - 1, 0), min(cell_of_sphere[i, 0] + 2, shape[0])):
-            for ay in range(
-                max(cell_of_sphere[i, 1] - 1, 0), min(cell_of_sphere[i, 1] + 2, shape[1])
-            ):
-                for az in range(
-                    max(cell_of_sphere[i, 2] - 1, 0), min(cell_of_sphere[i, 2] + 2, shape[2])
-                ):
-                    c = (ax * shape[1] + ay) * shape[2] + az
-                    for k in range(cell_start[c], cell_start[c + 1]):
-                        j = order[k]
-                        if j <= i or spheres.body[j] == spheres.body[i]:
-                            continue
-                        cutoff = radius[i] + radius[j] + skin
-                        dx = x[i, 0] - x[j, 0]
-                        dy = x[i, 1] - x[j, 1]
-                        dz = x[i, 2] - x[j, 2]
-                        if dx * dx + dy * dy + dz * dz < cutoff * cutoff:
-                            found[n_found] = j
-                            n_found += 1
-        found[:n_found].sort()
-        for k in range(n_found):
-            if n < capacity:
-                first[n] = i
-                second[n] = found[k]
-            n += 1
+        ci0, ci1, ci2 = cell_of_sphere[i, 0], cell_of_sphere[i, 1], cell_of_sphere[i, 2]
+        z_lo, z_hi = max(ci2 - 1, 0), min(ci2 + 1, shape[2] - 1)
+        for ax in range(max(ci0 - 1, 0), min(ci0 + 2, shape[0])):
+            for ay in range(max(ci1 - 1, 0), min(ci1 + 2, shape[1])):
+                # cells along z are consecutive in the sort: three cells, one range
+                column = (ax * shape[1] + ay) * shape[2]
+                for k in range(cell_start[column + z_lo], cell_start[column + z_hi + 1]):
+                    j = order[k]
+                    if j <= i or spheres.body[j] == spheres.body[i]:
+                        continue
+                    cutoff = radius[i] + radius[j] + skin
+                    dx = x[i, 0] - x[j, 0]
+                    dy = x[i, 1] - x[j, 1]
+                    dz = x[i, 2] - x[j, 2]
+                    if dx * dx + dy * dy + dz * dz < cutoff * cutoff:
+                        if n < capacity:
+                            first[n] = i
+                            second[n] = j
+                        n += 1
     pair_start[m] = min(n, capacity)
     return first, second, pair_start, n
 
