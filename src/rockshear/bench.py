@@ -60,13 +60,13 @@ def build_scene(particles="clumps", n_parents=N_PARENTS, seed=SEED):
     return scene, box, walls
 
 
-def dense_packing(particles="clumps", progress=print):
+def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
     """A Simulation holding the dense packing, from the cache when possible."""
-    scene, box, walls = build_scene(particles)
-    sim = Simulation(scene, damp_gravity=False, time_step_safety=0.5)
+    scene, box, walls = build_scene(particles, n_parents)
+    sim = Simulation(scene, damp_gravity=False)
     # the key changes with the version and with the layout of the state arrays
     layout = ",".join(sorted(sim.state_arrays()))
-    recipe = f"{__version__}-{particles}-{N_PARENTS}-{SEED}-{layout}"
+    recipe = f"{__version__}-{particles}-{n_parents}-{SEED}-{layout}"
     key = hashlib.sha1(recipe.encode()).hexdigest()[:12]
     path = _cache_dir() / f"packing-{particles}-{key}.npz"
     if path.exists():
@@ -95,12 +95,12 @@ def deposit_and_compact(sim, box, walls, progress):
     sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
     sim.set_gravity((0.0, 0.0, -9.81))
     sim.set_friction(FRICTION)
-    sim.run(5000)
+    sim.run(5000)  # settle with friction before timing
     progress(f"packing ready at t = {sim.time:.3f} s, {sim.step} steps")
 
 
-def run_benchmark(particles="clumps", steps=20000, progress=print):
-    sim, box, walls = dense_packing(particles, progress)
+def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS):
+    sim, box, walls = dense_packing(particles, progress, n_parents)
     for name in MOVING_WITH_UPPER_BOX:
         sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
     sim.run(1)  # compile (or load the cache) outside the timing
@@ -142,8 +142,11 @@ def format_report(r):
     )
 
 
-def main(particles, steps, as_json):
+def main(particles, steps, as_json, n_parents=N_PARENTS):
     import sys
 
-    result = run_benchmark(particles, steps, progress=lambda m: print(m, file=sys.stderr))
+    def progress(message):
+        print(message, file=sys.stderr)
+
+    result = run_benchmark(particles, steps, progress, n_parents)
     print(json.dumps(result) if as_json else format_report(result))

@@ -18,6 +18,9 @@ def build_parser():
     bench.add_argument("--particles", choices=("clumps", "spheres"), default="clumps")
     bench.add_argument("--steps", type=_positive_int, default=20000, help="timed steps")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument(
+        "--parents", type=_positive_int, default=700, help="number of particles (default 700)"
+    )
     return parser
 
 
@@ -26,7 +29,7 @@ def main(argv=None):
     if args.command == "bench":
         from .bench import main as bench_main
 
-        bench_main(args.particles, args.steps, args.json)
+        bench_main(args.particles, args.steps, args.json, args.parents)
     return 0
 
 

@@ -161,7 +161,7 @@ _STATUS_TEXT = {
 class Simulation:
     """A scene of clumps and walls advanced in time by the numba step loop.
 
-    Parameters: ``dt`` in s (None: automatic, ``time_step_safety`` x the critical step),
+    Parameters: ``dt`` in s (None: automatic, ``time_step_safety`` (0.5) x the critical step),
     ``gravity`` m/s^2, ``local_damping`` alpha (PFC default 0.7), ``damp_gravity`` whether
     the local damping acts on gravity too (PFC: yes; deposition: no), ``viscous_damping`` the
     critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.1 x mean radius),
@@ -177,7 +177,7 @@ class Simulation:
         damp_gravity=True,
         viscous_damping=0.0,
         skin=None,
-        time_step_safety=0.3,
+        time_step_safety=0.5,
         max_overlap_ratio=0.5,
     ):
         self.scene = scene

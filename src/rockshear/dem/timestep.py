@@ -8,9 +8,14 @@ stiffness with the stiffest partner in the scene, a wall when walls are stiffer)
 
 (a contact at lever arm l of a clump adds K l^2 of rotational stiffness). The scene's
 critical step is the smallest over bodies, normal and shear stiffness alike. A single
-contact would be stable up to 2 sqrt(m/K); the factor 2 is kept in reserve for the
-several contacts a body carries in a dense packing, and the default step is a further
-``time_step_safety`` (0.3) times this limit. An explicit dt above it is refused.
+contact would be stable up to 2 sqrt(m/K); part of that factor 2 is kept in reserve for
+the several contacts a body carries in a dense packing, and the default step is a further
+``time_step_safety`` (0.5) times this limit. An explicit dt above it is refused.
+
+Measured on the bench packing (700 gradation-A clumps, walls 10x stiffer, shearing, no
+damping): energy balance within 2e-5 up to 1.5 x the critical step, unstable (balance
+error 8%) at 2 x. For gradation A the critical step is about 4.5e-6 s, so the study's
+1e-5 s is refused, as it should be.
 """
 
 import numpy as np

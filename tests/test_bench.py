@@ -1,0 +1,52 @@
+"""The benchmark command runs end to end and prints the figures it promises."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+REQUIRED = {
+    "sphere_steps_per_s",
+    "body_steps_per_s",
+    "bodies",
+    "spheres",
+    "contacts_per_sphere",
+    "dt",
+    "steps",
+    "wall_s",
+    "rebuilds",
+}
+
+
+@pytest.fixture(scope="module")
+def cache_env(tmp_path_factory):
+    # keep the packing cache out of the user's home
+    return {**os.environ, "XDG_CACHE_HOME": str(tmp_path_factory.mktemp("cache"))}
+
+
+def _bench(env, *args):
+    command = [sys.executable, "-m", "rockshear.cli", "bench", "--parents", "40", "--steps", "200"]
+    result = subprocess.run([*command, *args], capture_output=True, text=True, check=True, env=env)
+    return result.stdout
+
+
+def test_bench_json_reports_throughput_of_a_clump_packing(cache_env):
+    report = json.loads(_bench(cache_env, "--json"))
+    assert REQUIRED <= set(report)
+    assert report["bodies"] == 40
+    assert report["spheres"] > report["bodies"]  # clumps have several members
+    assert report["steps"] == 200 and report["sphere_steps_per_s"] > 0
+    assert report["contacts_per_sphere"] > 0  # the packing is in contact, not floating
+
+
+def test_bench_spheres_has_one_member_per_body(cache_env):
+    report = json.loads(_bench(cache_env, "--json", "--particles", "spheres"))
+    assert report["spheres"] == report["bodies"] == 40
+
+
+def test_bench_rejects_unknown_particle_kind():
+    command = [sys.executable, "-m", "rockshear.cli", "bench", "--particles", "cubes"]
+    result = subprocess.run(command, capture_output=True, text=True)
+    assert result.returncode != 0 and "--particles" in result.stderr
