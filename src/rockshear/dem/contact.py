@@ -13,7 +13,8 @@ Symbols (per contact between sphere i and partner j, n the unit normal from j to
 Energy bookkeeping done here (see engine.energy_terms for the balance):
 - friction: work of slip  -<Fs> . du_slip  with du_slip = (Fs_capped - Fs_trial) / Ks,
   plus the shear spring energy |Fs|^2/(2 Ks) left when a contact opens;
-- viscous: the dashpot work  -(Fn - Kn delta) v_n dt.
+- viscous: the dashpot work  -(Fn - Kn delta) <v_n> dt, booked one step later when the
+  mean normal velocity over the step is known.
 """
 
 import math
@@ -108,6 +109,13 @@ def _open_contact(contacts, k, shear_stiffness):
 
 
 @njit(cache=True, inline="always")
+def _dashpot_work(contacts, k, normal_velocity, dt):
+    """Dissipation of the last step's dashpot force, with the mean normal velocity over that
+    step (the velocity before it was stored, the one after it is the current one)."""
+    return -contacts.dashpot_force[k] * 0.5 * (contacts.normal_velocity[k] + normal_velocity) * dt
+
+
+@njit(cache=True, inline="always")
 def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
     """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
     pairs.slot_force[slot, 0], pairs.slot_force[slot, 1], pairs.slot_force[slot, 2] = fx, fy, fz
@@ -126,7 +134,13 @@ def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
 def _was_touching(contacts, k):
     """A contact holds a force from the previous step (the dashpot may clip Fn to zero)."""
     fs = contacts.shear_force
-    return contacts.normal_force[k] != 0.0 or fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0
+    return (
+        contacts.normal_force[k] != 0.0
+        or contacts.dashpot_force[k] != 0.0
+        or fs[k, 0] != 0.0
+        or fs[k, 1] != 0.0
+        or fs[k, 2] != 0.0
+    )
 
 
 @njit(cache=True)
@@ -153,6 +167,8 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
                 # the shear spring's energy is lost when the contact opens
                 ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
                 friction_work += _open_contact(pairs, p, ks)
+                viscous_work += _dashpot_work(pairs, p, pairs.normal_velocity[p], dt)
+                pairs.dashpot_force[p] = 0.0
                 for slot in (pairs.slot_of_first[p], pairs.slot_of_second[p]):
                     for d in range(3):
                         pairs.slot_force[slot, d] = 0.0
@@ -180,7 +196,9 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
             mj = bodies.mass[bj]
             dashpot = 2.0 * beta * math.sqrt(mi * mj / (mi + mj) * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        viscous_work -= (fn - elastic) * vn * dt
+        viscous_work += _dashpot_work(pairs, p, vn, dt)
+        pairs.dashpot_force[p] = fn - elastic
+        pairs.normal_velocity[p] = vn
         spin = 0.5 * (
             dot(w[bi, 0], w[bi, 1], w[bi, 2], nx, ny, nz)
             + dot(w[bj, 0], w[bj, 1], w[bj, 2], nx, ny, nz)
@@ -243,6 +261,8 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         if height <= 0.0 or distance_sq >= r * r or distance_sq == 0.0:
             if _was_touching(contacts, k):
                 accumulators[0] += _open_contact(contacts, k, ks)
+                accumulators[2] += _dashpot_work(contacts, k, contacts.normal_velocity[k], dt)
+                contacts.dashpot_force[k] = 0.0
                 for d in range(3):
                     contacts.torque[k, d] = 0.0
             continue
@@ -263,7 +283,9 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         if beta > 0.0:
             dashpot = 2.0 * beta * math.sqrt(bodies.mass[b] * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        accumulators[2] -= (fn - elastic) * vn * dt
+        accumulators[2] += _dashpot_work(contacts, k, vn, dt)
+        contacts.dashpot_force[k] = fn - elastic
+        contacts.normal_velocity[k] = vn
         av = bodies.angular_velocity
         spin = 0.5 * dot(av[b, 0], av[b, 1], av[b, 2], nx, ny, nz)
         fs = contacts.shear_force

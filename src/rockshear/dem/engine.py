@@ -163,7 +163,7 @@ class Simulation:
 
     Parameters: ``dt`` in s (None: automatic, ``time_step_safety`` (0.5) x the critical step),
     ``gravity`` m/s^2, ``local_damping`` alpha (PFC default 0.7), ``damp_gravity`` whether
-    the local damping acts on gravity too (PFC: yes; deposition: no), ``viscous_damping`` the
+    a body in free flight is damped too (PFC: yes; deposition: no), ``viscous_damping`` the
     critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.1 x mean radius),
     ``max_overlap_ratio`` the guard on overlap / smaller radius.
     """
@@ -219,12 +219,33 @@ class Simulation:
         self.pairs = S.empty_pair_contacts(m, 8 * m + 64)
         self.wall_contacts = S.empty_wall_contacts(m, m + 64)
         self.counters = np.zeros(S.N_COUNTERS, np.int64)
-        self.counters[S.NEED_REBUILD] = 1
         self.accumulators = np.zeros(S.N_ACCUMULATORS)
         place_member_spheres(self.bodies, self.spheres)
+        self._rebuild_now()  # so that the initial strain energy counts initial overlaps
         self.reset_energy()
 
     # --- running -----------------------------------------------------------------------
+    def _grow(self, status):
+        need = int(self.counters[S.STATUS_EXTRA])
+        m = self.spheres.radius.shape[0]
+        if status == S.PAIR_CAPACITY:
+            self.pairs = S.grow_pair_contacts(self.pairs, m, 2 * need, self.counters[S.N_PAIRS])
+        else:
+            self.wall_contacts = S.grow_wall_contacts(
+                self.wall_contacts, m, 2 * need, self.counters[S.N_WALL_PAIRS]
+            )
+
+    def _rebuild_now(self):
+        while True:
+            need_pairs, need_walls = rebuild_neighbour_lists(
+                self.spheres, self.walls, self.pairs, self.wall_contacts, self.counters, self.params
+            )
+            if not (need_pairs or need_walls):
+                break
+            self.counters[S.STATUS_EXTRA] = max(need_pairs, need_walls)
+            self._grow(S.PAIR_CAPACITY if need_pairs else S.WALL_CAPACITY)
+        self.counters[S.NEED_REBUILD] = 0
+
     def run(self, n_steps):
         """Advance n_steps steps; raises SimulationError when a guard trips."""
         remaining = int(n_steps)
@@ -245,19 +266,8 @@ class Simulation:
             if status == S.OK:
                 continue
             self.counters[S.STATUS] = S.OK
-            if status == S.PAIR_CAPACITY:
-                need = int(self.counters[S.STATUS_EXTRA])
-                self.pairs = S.grow_pair_contacts(
-                    self.pairs, self.spheres.radius.shape[0], 2 * need, self.counters[S.N_PAIRS]
-                )
-            elif status == S.WALL_CAPACITY:
-                need = int(self.counters[S.STATUS_EXTRA])
-                self.wall_contacts = S.grow_wall_contacts(
-                    self.wall_contacts,
-                    self.spheres.radius.shape[0],
-                    2 * need,
-                    self.counters[S.N_WALL_PAIRS],
-                )
+            if status in (S.PAIR_CAPACITY, S.WALL_CAPACITY):
+                self._grow(status)
             else:
                 raise SimulationError(self._describe_failure(status))
 

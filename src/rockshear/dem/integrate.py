@@ -5,11 +5,12 @@ Rotation: the world angular momentum L is the state (so the gyroscopic term of a
 aspherical body is kept exactly and a torque-free body keeps L). The orientation is
 advanced with the leapfrog scheme for asymmetric rigid bodies (Omelyan/Fincham type):
 
-    L(t)       = L(t-dt/2) + T dt/2,      w_b(t)      = I^-1 R^T(q) L(t)
-    q(t+dt/2)  = q + dt/2 q'(q, w_b(t)),  L(t+dt/2)   = L(t-dt/2) + T dt
-    w_b(t+dt/2)= I^-1 R^T(q) L(t+dt/2),   q(t+dt)     = q + dt q'(q(t+dt/2), w_b(t+dt/2))
+    L(t)        = L(t-dt/2) + T dt/2,          w_b(t)     = I^-1 R^T(q) L(t)
+    q(t+dt/2)   = q + dt/2 q'(q, w_b(t)),      L(t+dt/2)  = L(t-dt/2) + T dt
+    w_b(t+dt/2) = I^-1 R^T(q(t+dt/2)) L(t+dt/2),  q(t+dt) = q + dt q'(q(t+dt/2), w_b(t+dt/2))
 
-with q' = 1/2 q (0, w_b) and q renormalised.
+with q' = 1/2 q (0, w_b) and q renormalised. The stored world spin is
+w = R(q) I^-1 R^T(q) L with the new q, so (q, w, L) are consistent.
 
 Local non-viscous damping (PFC): per degree of freedom F_d = -alpha |F| sign(v), and the
 same on the torque with the angular velocity. Its dissipation is -F_d . v_mid dt with the
@@ -72,16 +73,23 @@ def _damped(force, velocity, alpha):
 
 @njit(cache=True)
 def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
-    """Leapfrog translation; with damp_gravity False the damping sees contact forces only
-    (free fall is then not slowed, which deposition needs)."""
+    """Leapfrog translation with local damping on the unbalanced force.
+
+    With damp_gravity False a body without contacts flies undamped (free fall is not slowed,
+    which deposition needs), while a body in contact is damped on its whole unbalanced force
+    as usual, so the damping still vanishes at equilibrium.
+    """
     dissipated = 0.0
-    undamped = 0.0 if damp_gravity else 1.0
     for b in range(bodies.mass.shape[0]):
-        inverse_mass = 1.0 / bodies.mass[b]
+        m = bodies.mass[b]
+        f0, f1, f2 = bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2]
+        in_flight = f0 == m * gravity[0] and f1 == m * gravity[1] and f2 == m * gravity[2]
+        a = 0.0 if (in_flight and not damp_gravity) else alpha
+        inverse_mass = 1.0 / m
         for d in range(3):
             f = bodies.force[b, d]
             v = bodies.velocity[b, d]
-            fd = _damped(f - undamped * bodies.mass[b] * gravity[d], v, alpha)
+            fd = _damped(f, v, a)
             v_new = v + (f + fd) * inverse_mass * dt
             dissipated -= fd * 0.5 * (v + v_new) * dt
             bodies.velocity[b, d] = v_new
@@ -119,17 +127,21 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
         r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 / i0, lb1 / i1, lb2 / i2)
         h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
         h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
+        norm = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
+        h0, h1, h2, h3 = h0 / norm, h1 / norm, h2 / norm, h3 / norm
         L[b, 0] += dt * t0
         L[b, 1] += dt * t1
         L[b, 2] += dt * t2
-        lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
-        o0, o1, o2 = lb0 / i0, lb1 / i1, lb2 / i2
-        r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, o0, o1, o2)
+        # the mid-step spin seen in the mid-step orientation (second order)
+        lb0, lb1, lb2 = rotate_to_body(h0, h1, h2, h3, L[b, 0], L[b, 1], L[b, 2])
+        r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 / i0, lb1 / i1, lb2 / i2)
         q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
         norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
         q0, q1, q2, q3 = q0 / norm, q1 / norm, q2 / norm, q3 / norm
         q[b, 0], q[b, 1], q[b, 2], q[b, 3] = q0, q1, q2, q3
-        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, o0, o1, o2)
+        # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L
+        lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
+        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 / i0, lb1 / i1, lb2 / i2)
         dissipated -= (
             d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)
         ) * dt

@@ -123,31 +123,47 @@ def find_wall_contacts(spheres, walls, skin, capacity):
 
 @njit(cache=True)
 def _carry_pair_history(pairs, n_old, first, second, n_new):
-    """Stored shear forces of pairs present before and after the rebuild, in the new order."""
-    shear = np.zeros((n_new, 3))
-    normal = np.zeros(n_new)
+    """Index in the old list of each new pair (-1: new), for carrying the history over."""
+    old = np.full(n_new, -1, np.int64)
     for p in range(n_new):
         i = first[p]
         for q in range(pairs.pair_start[i], pairs.pair_start[i + 1]):
             if q < n_old and pairs.second[q] == second[p] and pairs.first[q] == i:
-                shear[p, :] = pairs.shear_force[q, :]
-                normal[p] = pairs.normal_force[q]
+                old[p] = q
                 break
-    return shear, normal
+    return old
 
 
 @njit(cache=True)
 def _carry_wall_history(contacts, n_old, sphere, wall, n_new):
-    shear = np.zeros((n_new, 3))
-    normal = np.zeros(n_new)
+    old = np.full(n_new, -1, np.int64)
     for k in range(n_new):
         s = sphere[k]
         for q in range(contacts.sphere_start[s], contacts.sphere_start[s + 1]):
             if q < n_old and contacts.wall[q] == wall[k] and contacts.sphere[q] == s:
-                shear[k, :] = contacts.shear_force[q, :]
-                normal[k] = contacts.normal_force[q]
+                old[k] = q
                 break
-    return shear, normal
+    return old
+
+
+@njit(cache=True)
+def _reorder_history(contacts, old, n_new):
+    """Contact history (forces of the last step) of surviving contacts in the new order."""
+    normal = np.zeros(n_new)
+    dashpot = np.zeros(n_new)
+    velocity = np.zeros(n_new)
+    shear = np.zeros((n_new, 3))
+    for k in range(n_new):
+        q = old[k]
+        if q >= 0:
+            normal[k] = contacts.normal_force[q]
+            dashpot[k] = contacts.dashpot_force[q]
+            velocity[k] = contacts.normal_velocity[q]
+            shear[k, :] = contacts.shear_force[q, :]
+    contacts.normal_force[:n_new] = normal
+    contacts.dashpot_force[:n_new] = dashpot
+    contacts.normal_velocity[:n_new] = velocity
+    contacts.shear_force[:n_new] = shear
 
 
 @njit(cache=True)
@@ -190,20 +206,18 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     )
     if n_walls > wall_contacts.sphere.shape[0]:
         return 0, n_walls
-    shear, normal = _carry_pair_history(pairs, counters[0], first, second, n_pairs)
+    old = _carry_pair_history(pairs, counters[0], first, second, n_pairs)
+    _reorder_history(pairs, old, n_pairs)
     pairs.first[:n_pairs] = first[:n_pairs]
     pairs.second[:n_pairs] = second[:n_pairs]
     pairs.pair_start[:] = pair_start
-    pairs.shear_force[:n_pairs] = shear
-    pairs.normal_force[:n_pairs] = normal
     pairs.force[:n_pairs] = 0.0
     _assign_force_slots(pairs, n_pairs, m)
-    wshear, wnormal = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
+    old = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
+    _reorder_history(wall_contacts, old, n_walls)
     wall_contacts.sphere[:n_walls] = sphere[:n_walls]
     wall_contacts.wall[:n_walls] = wall[:n_walls]
     wall_contacts.sphere_start[:] = sphere_start
-    wall_contacts.shear_force[:n_walls] = wshear
-    wall_contacts.normal_force[:n_walls] = wnormal
     wall_contacts.force[:n_walls] = 0.0
     wall_contacts.torque[:n_walls] = 0.0
     counters[0] = n_pairs

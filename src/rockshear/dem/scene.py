@@ -73,6 +73,10 @@ class Scene:
         self.templates[template.name] = template
         return list(self.templates).index(template.name)
 
+    def template_properties(self, name):
+        """Unit-density MassProperties of a registered template."""
+        return self._template_properties[name]
+
     def add_clump(self, template, position, volume, density, rotation=None, **material):
         """A clump of the named template scaled to ``volume`` (m^3), mass density*volume.
 

@@ -72,6 +72,8 @@ PairContacts = namedtuple(
         "slot_force",  # (2c, 3) N, force of one pair on one sphere
         "slot_torque",  # (2c, 3) N m, its moment about that sphere's body centroid
         "normal_force",  # (c,) N, magnitude (0 when not touching)
+        "dashpot_force",  # (c,) N, viscous part of the normal force of the last step
+        "normal_velocity",  # (c,) m/s, relative normal velocity seen by the last step
         "shear_force",  # (c, 3) N on sphere i, stored history
         "force",  # (c, 3) N total contact force on sphere i
         "point",  # (c, 3) m contact point
@@ -85,6 +87,8 @@ WallContacts = namedtuple(
         "wall",  # (cw,) int64
         "sphere_start",  # (m + 1,) int64 CSR: contacts of sphere s, sorted by sphere
         "normal_force",  # (cw,) N
+        "dashpot_force",  # (cw,) N
+        "normal_velocity",  # (cw,) m/s
         "shear_force",  # (cw, 3) N on the sphere, stored history
         "force",  # (cw, 3) N total force on the sphere
         "torque",  # (cw, 3) N m, its moment about the sphere's body centroid
@@ -98,7 +102,7 @@ Params = namedtuple(
         "dt",  # s
         "gravity",  # (3,) m/s^2
         "local_damping",  # alpha of F_d = -alpha |F| sign(v)
-        "damp_gravity",  # bool: damping acts on the gravity part of F too
+        "damp_gravity",  # bool: bodies in free flight (no contact) are damped too
         "viscous_damping",  # critical ratio beta of the normal dashpot
         "skin",  # m, Verlet skin
         "max_overlap_ratio",  # guard: overlap / smaller radius
@@ -131,6 +135,8 @@ def empty_pair_contacts(n_spheres, capacity):
         slot_force=np.zeros((2 * c, 3)),
         slot_torque=np.zeros((2 * c, 3)),
         normal_force=np.zeros(c),
+        dashpot_force=np.zeros(c),
+        normal_velocity=np.zeros(c),
         shear_force=np.zeros((c, 3)),
         force=np.zeros((c, 3)),
         point=np.zeros((c, 3)),
@@ -144,6 +150,8 @@ def empty_wall_contacts(n_spheres, capacity):
         wall=np.zeros(c, np.int64),
         sphere_start=np.zeros(n_spheres + 1, np.int64),
         normal_force=np.zeros(c),
+        dashpot_force=np.zeros(c),
+        normal_velocity=np.zeros(c),
         shear_force=np.zeros((c, 3)),
         force=np.zeros((c, 3)),
         torque=np.zeros((c, 3)),
@@ -154,7 +162,16 @@ def empty_wall_contacts(n_spheres, capacity):
 def grow_pair_contacts(old, n_spheres, capacity, n_used):
     """A larger PairContacts holding the first ``n_used`` pairs of ``old`` (history kept)."""
     new = empty_pair_contacts(n_spheres, capacity)
-    for name in ("first", "second", "normal_force", "shear_force", "force", "point"):
+    for name in (
+        "first",
+        "second",
+        "normal_force",
+        "dashpot_force",
+        "normal_velocity",
+        "shear_force",
+        "force",
+        "point",
+    ):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.pair_start[:] = old.pair_start
     return new
@@ -162,7 +179,17 @@ def grow_pair_contacts(old, n_spheres, capacity, n_used):
 
 def grow_wall_contacts(old, n_spheres, capacity, n_used):
     new = empty_wall_contacts(n_spheres, capacity)
-    for name in ("sphere", "wall", "normal_force", "shear_force", "force", "torque", "point"):
+    for name in (
+        "sphere",
+        "wall",
+        "normal_force",
+        "dashpot_force",
+        "normal_velocity",
+        "shear_force",
+        "force",
+        "torque",
+        "point",
+    ):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.sphere_start[:] = old.sphere_start
     return new

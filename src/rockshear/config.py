@@ -1,0 +1,128 @@
+"""The campaign configuration: defaults from the JSON schema, a partial file merged over
+them, and validation errors that name the key and the allowed values."""
+
+import copy
+import re
+from importlib import resources
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 reads ``1.0e8`` as a string; engineers write stiffnesses that way."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def read_yaml(text):
+    return yaml.load(text, Loader=_Loader)
+
+
+class ConfigError(ValueError):
+    """A configuration value is invalid; the message names the key path."""
+
+
+def schema():
+    text = resources.files("rockshear").joinpath("data/config.schema.yaml").read_text()
+    return read_yaml(text)
+
+
+def _fill_defaults(node, value):
+    """Recursively fill missing keys of ``value`` from the schema's ``default`` entries."""
+    if node.get("type") != "object" or not isinstance(value, dict):
+        return value
+    for key, sub in node.get("properties", {}).items():
+        default = sub.get("default")
+        if key not in value and "default" in sub:
+            value[key] = copy.deepcopy(default)
+        elif isinstance(default, dict) and isinstance(value.get(key), dict):
+            # a partial mapping (e.g. one gradation) is merged over the default mapping
+            value[key] = {**copy.deepcopy(default), **value[key]}
+        if key in value:
+            value[key] = _fill_defaults(sub, value[key])
+    return value
+
+
+def _describe(error):
+    path = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    allowed = ""
+    if "enum" in error.schema:
+        allowed = f"; allowed values: {error.schema['enum']}"
+    elif error.validator == "additionalProperties":
+        allowed = f"; known keys: {sorted(error.schema.get('properties', {}))}"
+    elif "description" in error.schema:
+        allowed = f"; expected: {error.schema['description']}"
+    return f"config: {path}: {error.message}{allowed}"
+
+
+def _check_consistency(config):
+    """Rules a JSON schema cannot express."""
+    for name, g in config["gradations"].items():
+        if not g["d_min"] < g["d_max"]:
+            raise ConfigError(
+                f"config: gradations.{name}: d_min ({g['d_min']}) must be below "
+                f"d_max ({g['d_max']})"
+            )
+    known = sorted(config["gradations"])
+    for key, names in (
+        ("campaign.gradations", config["campaign"]["gradations"]),
+        ("calibration.gradation", [config["calibration"]["gradation"]]),
+    ):
+        for name in names:
+            if name not in config["gradations"]:
+                raise ConfigError(f"config: {key}: unknown gradation {name!r}; allowed: {known}")
+    box = config["specimen"]["box"]
+    travel = config["test"]["max_shear_strain"] * box["width"]
+    if travel > box["wing_length"]:
+        raise ConfigError(
+            f"config: test.max_shear_strain: {config['test']['max_shear_strain']} needs "
+            f"{travel * 1000:.0f} mm of travel but the wing plates are "
+            f"{box['wing_length'] * 1000:.0f} mm long (specimen.box.wing_length); allowed: "
+            f"<= {box['wing_length'] / box['width']:.3g}"
+        )
+
+
+def validate(config):
+    """Fill defaults and validate in place; returns the config or raises ConfigError."""
+    if config is None:
+        config = {}
+    if not isinstance(config, dict):
+        raise ConfigError("config: the file must hold a mapping of keys")
+    full = schema()
+    _fill_defaults(full, config)
+    errors = sorted(
+        jsonschema.Draft202012Validator(full).iter_errors(config), key=lambda e: list(e.path)
+    )
+    if errors:
+        raise ConfigError(_describe(errors[0]))
+    _check_consistency(config)
+    return config
+
+
+def load_config(path=None):
+    """The validated configuration of ``path`` (a YAML file), or the defaults when None."""
+    if path is None:
+        return validate({})
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"--config: file not found: {path}")
+    with path.open() as f:
+        try:
+            data = read_yaml(f.read())
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--config: {path} is not valid YAML: {exc}") from None
+    return validate(data)

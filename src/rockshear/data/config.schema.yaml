@@ -1,0 +1,147 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: rockshear campaign configuration
+description: >
+  Every key has a default; a partial config file is merged over these defaults. SI units
+  (m, kg, s, N, Pa) unless the key name says otherwise (_kpa, _minutes).
+type: object
+additionalProperties: false
+properties:
+  gradations:
+    description: parent-sphere diameter range of each gradation, m
+    type: object
+    default:
+      A: {d_min: 0.025, d_max: 0.035}
+      B: {d_min: 0.035, d_max: 0.045}
+      C: {d_min: 0.045, d_max: 0.055}
+    minProperties: 1
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [d_min, d_max]
+      properties:
+        d_min: {type: number, exclusiveMinimum: 0}
+        d_max: {type: number, exclusiveMinimum: 0}
+  templates:
+    description: >
+      extra clump templates, {name: [[x, y, z, radius], ...]} in template units (scaled to
+      each parent's volume); the four shipped shapes are always available
+    type: object
+    default: {}
+    additionalProperties:
+      type: array
+      minItems: 1
+      items: {type: array, minItems: 4, maxItems: 4, items: {type: number}}
+  specimen:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      dry_density: {type: number, exclusiveMinimum: 0, default: 1500.0, description: "kg/m3"}
+      solid_density: {type: number, exclusiveMinimum: 0, default: 2650.0, description: "kg/m3"}
+      distribution: {enum: [gaussian, uniform], default: gaussian}
+      diameter_std_fraction:
+        description: standard deviation of the truncated Gaussian, as a fraction of d_max - d_min
+        type: number
+        exclusiveMinimum: 0
+        default: 0.25
+      template_names:
+        description: templates drawn for the clumps (default all)
+        type: array
+        items: {type: string}
+        default: [elongated, flat, angular, bent]
+        minItems: 1
+      box:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          length: {type: number, exclusiveMinimum: 0, default: 0.30, description: "x, m"}
+          width: {type: number, exclusiveMinimum: 0, default: 0.30, description: "y (shear), m"}
+          height: {type: number, exclusiveMinimum: 0, default: 0.20, description: "m"}
+          wing_length: {type: number, exclusiveMinimum: 0, default: 0.06, description: "m"}
+      deposition_friction:
+        description: particle friction while depositing and compacting (lowered to reach density)
+        type: number
+        minimum: 0
+        default: 0.0
+      deposition_gravity_factor:
+        description: gravity multiplier while the column falls (the settled state is relaxed at 1 g)
+        type: number
+        minimum: 1
+        default: 4.0
+      placement_gap: {type: number, minimum: 0, default: 0.001, description: "m"}
+      settle_creep:
+        description: deposition ends when the surface sinks by less than this x d_min in 0.05 s
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+      settle_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
+      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.5, description: "m/s"}
+      max_time: {type: number, exclusiveMinimum: 0, default: 3.0, description: "s of simulated time per stage"}
+  contact:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      stiffness: {type: number, exclusiveMinimum: 0, default: 1.0e8, description: "particle kn = ks, N/m"}
+      friction: {type: number, minimum: 0, default: 0.6}
+      wall_stiffness_factor: {type: number, exclusiveMinimum: 0, default: 10.0}
+      wall_friction: {type: number, minimum: 0, default: 0.0}
+      local_damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.7}
+      viscous_damping: {type: number, minimum: 0, default: 0.0, description: "critical ratio"}
+  engine:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
+      dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
+  test:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      normal_stresses_kpa:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [50, 100, 150, 200]
+      max_shear_strain: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.15}
+      snapshot_strains:
+        type: array
+        items: {type: number, minimum: 0}
+        default: [0.0, 0.015, 0.02, 0.055, 0.06, 0.11]
+      shear_velocity: {type: number, exclusiveMinimum: 0, default: 0.05, description: "m/s"}
+      output_interval_strain: {type: number, exclusiveMinimum: 0, default: 0.001}
+      layer_count: {type: integer, minimum: 1, default: 6}
+      consolidation_stress_tolerance: {type: number, exclusiveMinimum: 0, default: 0.01}
+      consolidation_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
+      consolidation_max_time: {type: number, exclusiveMinimum: 0, default: 1.0, description: "s"}
+      servo_gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.3}
+      servo_integral_time: {type: number, exclusiveMinimum: 0, default: 0.002, description: "s"}
+      servo_interval_steps: {type: integer, minimum: 1, default: 10}
+      servo_max_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "m/s"}
+      checkpoint_minutes: {type: number, exclusiveMinimum: 0, default: 5.0}
+  calibration:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      gradation: {type: string, default: C}
+      stiffnesses:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        default: [1.0e7, 5.0e7, 1.0e8, 5.0e8, 1.0e9]
+  campaign:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      gradations: {type: array, items: {type: string}, default: [A, B, C]}
+      stiffness:
+        description: a particle stiffness in N/m, or "calibrated" (the calibration's choice)
+        oneOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {const: calibrated}
+        default: 1.0e8
+      replicates: {type: integer, minimum: 1, default: 1}

@@ -1,0 +1,46 @@
+"""Quantities measured on the engine state, in the words of the laboratory and of PFC."""
+
+import numpy as np
+
+from ..dem import state as S
+
+
+def unbalanced_force_ratio(sim):
+    """Mean |net force| over bodies / mean |contact force| over touching contacts (PFC)."""
+    n_p, n_w = sim.counters[S.N_PAIRS], sim.counters[S.N_WALL_PAIRS]
+    forces = np.concatenate([sim.pairs.force[:n_p], sim.wall_contacts.force[:n_w]])
+    magnitudes = np.linalg.norm(forces, axis=1)
+    touching = magnitudes[magnitudes > 0.0]
+    if touching.size == 0:
+        return float("inf")
+    return float(np.linalg.norm(sim.bodies.force, axis=1).mean() / touching.mean())
+
+
+def touching_body_pairs(sim):
+    """(n, 2) array of distinct body pairs with at least one touching member contact."""
+    n_p = sim.counters[S.N_PAIRS]
+    touching = sim.pairs.normal_force[:n_p] > 0.0
+    body = sim.spheres.body
+    i = body[sim.pairs.first[:n_p][touching]]
+    j = body[sim.pairs.second[:n_p][touching]]
+    pairs = np.stack([np.minimum(i, j), np.maximum(i, j)], axis=1)
+    return np.unique(pairs, axis=0) if pairs.size else pairs.reshape(0, 2)
+
+
+def coordination_number(sim):
+    """Mean number of particle neighbours in contact, 2 N_c / N_bodies (walls excluded)."""
+    return 2.0 * len(touching_body_pairs(sim)) / sim.bodies.mass.shape[0]
+
+
+def specimen_surface(sim):
+    """Highest point of any particle, m."""
+    return float((sim.spheres.position[:, 2] + sim.spheres.radius).max())
+
+
+def wall_contact_stiffness(sim, wall):
+    """Sum of the normal stiffnesses of the contacts now touching ``wall``, N/m."""
+    n_w = sim.counters[S.N_WALL_PAIRS]
+    on_wall = (sim.wall_contacts.wall[:n_w] == wall) & (sim.wall_contacts.normal_force[:n_w] > 0)
+    k_particle = sim.spheres.normal_stiffness[sim.wall_contacts.sphere[:n_w][on_wall]]
+    k_wall = sim.walls.normal_stiffness[wall]
+    return float(np.sum(k_particle * k_wall / (k_particle + k_wall)))
