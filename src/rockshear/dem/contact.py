@@ -134,13 +134,9 @@ def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
 def _was_touching(contacts, k):
     """A contact holds a force from the previous step (the dashpot may clip Fn to zero)."""
     fs = contacts.shear_force
-    return (
-        contacts.normal_force[k] != 0.0
-        or contacts.dashpot_force[k] != 0.0
-        or fs[k, 0] != 0.0
-        or fs[k, 1] != 0.0
-        or fs[k, 2] != 0.0
-    )
+    # summed magnitudes instead of a chain of "or": no branches in the open-pair path
+    held = abs(contacts.normal_force[k]) + abs(contacts.dashpot_force[k])
+    return held + abs(fs[k, 0]) + abs(fs[k, 1]) + abs(fs[k, 2]) != 0.0
 
 
 @njit(cache=True)
@@ -178,7 +174,8 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         overlap = reach - distance
         if overlap > params.max_overlap_ratio * min(radius[i], radius[j]) and bad_pair < 0:
             bad_pair = p
-        nx, ny, nz = dx / distance, dy / distance, dz / distance
+        inverse_distance = 1.0 / distance
+        nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
         # contact point in the middle of the overlap
         arm = radius[j] - 0.5 * overlap
         cx, cy, cz = x[j, 0] + arm * nx, x[j, 1] + arm * ny, x[j, 2] + arm * nz
@@ -196,9 +193,10 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
             mj = bodies.mass[bj]
             dashpot = 2.0 * beta * math.sqrt(mi * mj / (mi + mj) * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        viscous_work += _dashpot_work(pairs, p, vn, dt)
-        pairs.dashpot_force[p] = fn - elastic
-        pairs.normal_velocity[p] = vn
+        if beta > 0.0:
+            viscous_work += _dashpot_work(pairs, p, vn, dt)
+            pairs.dashpot_force[p] = fn - elastic
+            pairs.normal_velocity[p] = vn
         spin = 0.5 * (
             dot(w[bi, 0], w[bi, 1], w[bi, 2], nx, ny, nz)
             + dot(w[bj, 0], w[bj, 1], w[bj, 2], nx, ny, nz)
@@ -250,6 +248,8 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
     walls.force[:, :] = 0.0
     walls.moment[:, :] = 0.0
     x = spheres.position
+    friction_work = 0.0
+    viscous_work = 0.0
     for k in range(n_contacts):
         s = contacts.sphere[k]
         w = contacts.wall[k]
@@ -258,10 +258,11 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         distance_sq = dx * dx + dy * dy + dz * dz
         r = spheres.radius[s]
         ks = series_stiffness(spheres.shear_stiffness[s], walls.shear_stiffness[w])
-        if height <= 0.0 or distance_sq >= r * r or distance_sq == 0.0:
+        # "|" on purpose: numba turns an "or" chain into branches
+        if (height <= 0.0) | (distance_sq >= r * r) | (distance_sq == 0.0):
             if _was_touching(contacts, k):
-                accumulators[0] += _open_contact(contacts, k, ks)
-                accumulators[2] += _dashpot_work(contacts, k, contacts.normal_velocity[k], dt)
+                friction_work += _open_contact(contacts, k, ks)
+                viscous_work += _dashpot_work(contacts, k, contacts.normal_velocity[k], dt)
                 contacts.dashpot_force[k] = 0.0
                 for d in range(3):
                     contacts.torque[k, d] = 0.0
@@ -283,9 +284,10 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         if beta > 0.0:
             dashpot = 2.0 * beta * math.sqrt(bodies.mass[b] * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        accumulators[2] += _dashpot_work(contacts, k, vn, dt)
-        contacts.dashpot_force[k] = fn - elastic
-        contacts.normal_velocity[k] = vn
+        if beta > 0.0:
+            viscous_work += _dashpot_work(contacts, k, vn, dt)
+            contacts.dashpot_force[k] = fn - elastic
+            contacts.normal_velocity[k] = vn
         av = bodies.angular_velocity
         spin = 0.5 * dot(av[b, 0], av[b, 1], av[b, 2], nx, ny, nz)
         fs = contacts.shear_force
@@ -294,7 +296,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
-        accumulators[0] += slip
+        friction_work += slip
         fs[k, 0], fs[k, 1], fs[k, 2] = fx, fy, fz
         contacts.normal_force[k] = fn
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
@@ -320,4 +322,6 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         walls.moment[w, 1] += my
         walls.moment[w, 2] += mz
         walls.work[w] += dot(gx, gy, gz, wv[w, 0], wv[w, 1], wv[w, 2]) * dt
+    accumulators[0] += friction_work
+    accumulators[2] += viscous_work
     return bad_contact

@@ -63,12 +63,10 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
 
 @njit(cache=True, inline="always")
 def _damped(force, velocity, alpha):
-    """Local damping force -alpha |F| sign(v) of one degree of freedom."""
-    if velocity > 0.0:
-        return -alpha * abs(force)
-    if velocity < 0.0:
-        return alpha * abs(force)
-    return 0.0
+    """Local damping force -alpha |F| sign(v) of one degree of freedom (branch-free: the sign
+    of a velocity near rest is unpredictable)."""
+    sign = (velocity > 0.0) * 1.0 - (velocity < 0.0) * 1.0
+    return -alpha * abs(force) * sign
 
 
 @njit(cache=True)
@@ -83,8 +81,9 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     for b in range(bodies.mass.shape[0]):
         m = bodies.mass[b]
         f0, f1, f2 = bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2]
-        in_flight = f0 == m * gravity[0] and f1 == m * gravity[1] and f2 == m * gravity[2]
-        a = 0.0 if (in_flight and not damp_gravity) else alpha
+        # "&" not "and": numba turns boolean chains into branches
+        in_flight = (f0 == m * gravity[0]) & (f1 == m * gravity[1]) & (f2 == m * gravity[2])
+        a = 0.0 if (in_flight & (not damp_gravity)) else alpha
         inverse_mass = 1.0 / m
         for d in range(3):
             f = bodies.force[b, d]
@@ -113,7 +112,8 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
         d2 = _damped(t2, w[b, 2], alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
-        i0, i1, i2 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
+        # reciprocals once: divisions and square roots sit on the critical path of each body
+        k0, k1, k2 = 1.0 / inertia[b, 0], 1.0 / inertia[b, 1], 1.0 / inertia[b, 2]
         # angular momentum and body angular velocity at time t
         lb0, lb1, lb2 = rotate_to_body(
             q0,
@@ -124,24 +124,24 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
             L[b, 1] + 0.5 * dt * t1,
             L[b, 2] + 0.5 * dt * t2,
         )
-        r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 / i0, lb1 / i1, lb2 / i2)
+        r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
         h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
         h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
-        norm = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
-        h0, h1, h2, h3 = h0 / norm, h1 / norm, h2 / norm, h3 / norm
+        unit = 1.0 / math.sqrt(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
+        h0, h1, h2, h3 = h0 * unit, h1 * unit, h2 * unit, h3 * unit
         L[b, 0] += dt * t0
         L[b, 1] += dt * t1
         L[b, 2] += dt * t2
         # the mid-step spin seen in the mid-step orientation (second order)
         lb0, lb1, lb2 = rotate_to_body(h0, h1, h2, h3, L[b, 0], L[b, 1], L[b, 2])
-        r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 / i0, lb1 / i1, lb2 / i2)
+        r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 * k0, lb1 * k1, lb2 * k2)
         q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
-        norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        q0, q1, q2, q3 = q0 / norm, q1 / norm, q2 / norm, q3 / norm
+        unit = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+        q0, q1, q2, q3 = q0 * unit, q1 * unit, q2 * unit, q3 * unit
         q[b, 0], q[b, 1], q[b, 2], q[b, 3] = q0, q1, q2, q3
         # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L
         lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
-        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 / i0, lb1 / i1, lb2 / i2)
+        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
         dissipated -= (
             d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)
         ) * dt

@@ -1,0 +1,414 @@
+"""The large-scale direct shear test: consolidation under a servo-held normal stress, then
+shearing at constant velocity to the maximum shear strain, with every measurement recorded.
+
+Measurements (eqs. 3 and 4 of the study), with delta the shear displacement of the upper
+box, L the box length (x), B its width (y, the shear direction) and h the specimen height:
+
+    tau     = -sum_upper F_y / (L (B - delta))    y-forces of the particles on the upper-box
+                                                  walls (the upper box pushes, so minus)
+    sigma_n = F_z(top plate) / (L (B - delta))    on the same reduced area
+    eps_s   = delta / B,    eps_a = dz_top / h    (dz_top < 0: compression)
+
+Servo (PFC style, proportional-integral): every ``servo_interval_steps`` steps the top plate
+gets the vertical velocity
+
+    v_z = G (e + (1 / T_i) integral e dt),   e = sigma_n - sigma_target,
+    G   = alpha A / (K_plate dt_servo)
+
+with K_plate the summed stiffness of the plate's contacts, dt_servo the servo interval and
+alpha = ``servo_gain`` (the fraction of the error corrected per interval if the specimen were
+rigid), clipped at ``servo_max_velocity``. The integral term acts during shearing only (a
+proportional servo lags behind a dilating specimen). Inertial number
+I = (v / h) d_mean sqrt(rho_s / sigma_n); above 1e-3 the run warns that it is not
+quasi-static.
+"""
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..dem.engine import Simulation
+from ..dem.scene import Scene
+from ..dem.vector import matrix_from_quaternion
+from ..templates import templates_from_mapping
+from . import measurements as M
+from .shear_box import MOVING_WITH_UPPER_BOX, UPPER_BOX, ShearBox
+
+QUASI_STATIC_LIMIT = 1e-3
+
+# the time series recorded each output interval: name -> (units, long name)
+RECORDED = {
+    "time": ("s", "time since shearing began"),
+    "shear_displacement": ("m", "shear displacement of the upper box"),
+    "shear_strain": ("1", "shear strain delta / B (eq. 4)"),
+    "shear_stress": ("Pa", "shear stress on the reduced area (eq. 3)"),
+    "normal_stress": ("Pa", "normal stress on the reduced area (eq. 3)"),
+    "vertical_displacement": ("m", "top-plate vertical displacement (compression negative)"),
+    "axial_strain": ("1", "top-plate displacement / specimen height (eq. 4)"),
+    "top_plate_velocity": ("m/s", "servo velocity of the top plate"),
+    "servo_error": ("1", "(normal stress - target) / target"),
+    "contacts": ("1", "touching particle-particle member contacts"),
+    "wall_contacts": ("1", "touching particle-wall contacts"),
+    "coordination_number": ("1", "mean number of touching neighbours per particle"),
+    "unbalanced_force_ratio": ("1", "mean net force / mean contact force"),
+    "kinetic_energy_translational": ("J", "translational kinetic energy"),
+    "kinetic_energy_rotational": ("J", "rotational kinetic energy"),
+    "strain_energy": ("J", "energy stored in the contact springs"),
+    "friction_dissipation": ("J", "energy dissipated by contact slip since shearing began"),
+    "damping_dissipation": (
+        "J",
+        "energy dissipated by local and viscous damping since shearing began",
+    ),
+    "gravity_work": ("J", "work of gravity since shearing began"),
+    "boundary_work": ("J", "work of the walls on the particles since shearing began"),
+    "energy_balance_error": ("1", "energy balance error / largest budget term"),
+}
+
+
+def scene_from_specimen(specimen, config, stiffness, wall_height):
+    """The shear box with the specimen's clumps, at the given particle stiffness (N/m)."""
+    contact = config["contact"]
+    box = ShearBox(**config["specimen"]["box"], wall_height=wall_height)
+    scene = Scene(*box.domain())
+    rows = {n: m for n, m in zip(specimen.template_names, specimen.template_members, strict=True)}
+    for t in templates_from_mapping(rows):
+        scene.add_template(t)
+    density = float(np.sum(specimen.mass) / np.sum(np.pi / 6 * specimen.parent_diameter**3))
+    for b in range(len(specimen.mass)):
+        scene.add_clump(
+            specimen.template_names[specimen.template[b]],
+            specimen.position[b],
+            np.pi / 6.0 * specimen.parent_diameter[b] ** 3,
+            density,
+            rotation=matrix_from_quaternion(specimen.template_orientation[b]),
+            normal_stiffness=stiffness,
+            friction=contact["friction"],
+        )
+    walls = box.add_walls(
+        scene,
+        specimen.top_plate_z,
+        normal_stiffness=contact["wall_stiffness_factor"] * stiffness,
+        friction=contact["wall_friction"],
+    )
+    return scene, box, walls
+
+
+class Interrupted(Exception):
+    """The run stopped on request after writing its checkpoint (tests, Ctrl-C)."""
+
+
+class DirectShearTest:
+    """One direct shear test of one specimen at one normal stress and particle stiffness."""
+
+    def __init__(self, specimen, config, normal_stress, stiffness):
+        if not normal_stress > 0:
+            raise ValueError(f"--normal-stress-kpa must be positive, got {normal_stress / 1e3:g}")
+        if not stiffness > 0:
+            raise ValueError(f"--stiffness must be positive, got {stiffness:g}")
+        self.config = config
+        self.test = config["test"]
+        self.specimen = specimen
+        self.normal_stress = float(normal_stress)
+        self.stiffness = float(stiffness)
+        height = float(specimen.metadata.get("specimen_height", specimen.top_plate_z))
+        self.height = height
+        scene, self.box, self.walls = scene_from_specimen(
+            specimen, config, stiffness, wall_height=1.5 * specimen.top_plate_z + 0.02
+        )
+        self.sim = Simulation(
+            scene,
+            dt=config["engine"]["dt"],
+            local_damping=config["contact"]["local_damping"],
+            viscous_damping=config["contact"]["viscous_damping"],
+            time_step_safety=config["engine"]["time_step_safety"],
+        )
+        self.top = self.walls["top_plate"]
+        self.upper = [self.walls[n] for n in UPPER_BOX]
+        self.moving = [self.walls[n] for n in MOVING_WITH_UPPER_BOX]
+        d_mean = float(np.mean(specimen.parent_diameter))
+        rho_s = float(config["specimen"]["solid_density"])
+        self.inertial_number = (
+            self.test["shear_velocity"] / height * d_mean * math.sqrt(rho_s / self.normal_stress)
+        )
+        self.state = {
+            "phase": "consolidation",
+            "servo_integral": 0.0,
+            "servo_velocity": 0.0,
+            "shear_start_y": 0.0,
+            "shear_start_z": 0.0,
+            "shear_start_time": 0.0,
+            "next_record": 0,
+            "next_snapshot": 0,
+            "consolidation": {},
+            "warnings": [],
+        }
+        self.records = []
+        self.snapshots = []
+        self.layer = np.zeros(len(specimen.mass), np.int64)
+        self.reference_position = self.sim.bodies.position.copy()
+
+    # --- measurements ----------------------------------------------------------------------
+    @property
+    def shear_displacement(self):
+        if self.state["phase"] == "consolidation":
+            return 0.0
+        return float(
+            self.sim.walls.centre[self.walls["upper_front"], 1] - self.state["shear_start_y"]
+        )
+
+    def area(self):
+        return self.box.length * (self.box.width - self.shear_displacement)
+
+    def measured_normal_stress(self):
+        return float(self.sim.walls.force[self.top, 2]) / self.area()
+
+    def measured_shear_stress(self):
+        return -float(self.sim.walls.force[self.upper, 1].sum()) / self.area()
+
+    # --- servo -------------------------------------------------------------------------------
+    def _servo(self, integrate):
+        """Set the top plate's vertical velocity from the stress error (PI, see module doc)."""
+        t = self.test
+        interval = t["servo_interval_steps"] * self.sim.dt
+        error = self.measured_normal_stress() - self.normal_stress
+        stiffness = M.wall_contact_stiffness(self.sim, self.top)
+        v_max = t["servo_max_velocity"]
+        if stiffness == 0.0:
+            velocity = -v_max  # not touching: come down
+        else:
+            gain = t["servo_gain"] * self.area() / (stiffness * interval)
+            integral = self.state["servo_integral"]
+            if integrate:
+                integral += error * interval
+            velocity = gain * (error + integral / t["servo_integral_time"])
+            if abs(velocity) < v_max and integrate:
+                self.state["servo_integral"] = integral  # no wind-up while saturated
+            velocity = max(-v_max, min(v_max, velocity))
+        self.state["servo_velocity"] = velocity
+        v = self.sim.walls.velocity[self.top]
+        self.sim.set_wall_velocity(self.top, (v[0], v[1], velocity))
+        return error / self.normal_stress
+
+    # --- stages ------------------------------------------------------------------------------
+    def _chunk(self):
+        return int(self.test["servo_interval_steps"])
+
+    def consolidate(self, progress):
+        """Servo to the normal stress until the stress error and the unbalanced-force ratio
+        are below their thresholds (or the time limit)."""
+        t = self.test
+        stop = self.sim.time + t["consolidation_max_time"]
+        check_every = max(1, int(0.002 / (self._chunk() * self.sim.dt)))
+        chunks = 0
+        error = ratio = np.inf
+        while self.sim.time < stop:
+            error = self._servo(integrate=False)
+            self.sim.run(self._chunk())
+            chunks += 1
+            if chunks % check_every == 0:
+                ratio = M.unbalanced_force_ratio(self.sim)
+                progress.update("consolidation", abs(error), ratio)
+                if (
+                    abs(error) < t["consolidation_stress_tolerance"]
+                    and ratio < t["consolidation_unbalanced_force_ratio"]
+                ):
+                    break
+        converged = (
+            abs(error) < t["consolidation_stress_tolerance"]
+            and ratio < t["consolidation_unbalanced_force_ratio"]
+        )
+        if not converged:
+            self.state["warnings"].append(
+                f"consolidation did not converge in {t['consolidation_max_time']} s "
+                f"(stress error {abs(error):.3g}, unbalanced force ratio {ratio:.3g})"
+            )
+        self.state["consolidation"] = {
+            "consolidation_time": self.sim.time,
+            "consolidation_stress_error": float(abs(error)),
+            "consolidation_unbalanced_force_ratio": float(ratio),
+            "consolidation_converged": int(converged),
+            "consolidated_height": float(self.sim.walls.centre[self.top, 2]),
+            "consolidated_porosity": self._porosity(),
+        }
+        self._begin_shearing()
+
+    def _porosity(self):
+        solid = float(np.sum(np.pi / 6.0 * self.specimen.parent_diameter**3))
+        height = float(self.sim.walls.centre[self.top, 2])
+        return 1.0 - solid / (self.box.length * self.box.width * height)
+
+    def _begin_shearing(self):
+        s = self.state
+        s["phase"] = "shearing"
+        s["shear_start_y"] = float(self.sim.walls.centre[self.walls["upper_front"], 1])
+        s["shear_start_z"] = float(self.sim.walls.centre[self.top, 2])
+        s["shear_start_time"] = self.sim.time
+        # layer tags: horizontal bands of the consolidated specimen (for the dislocation picture)
+        z = self.sim.bodies.position[:, 2]
+        bands = self.test["layer_count"]
+        self.layer = np.clip((z / s["shear_start_z"] * bands).astype(np.int64), 0, bands - 1)
+        self.reference_position = self.sim.bodies.position.copy()
+        for w in self.moving:
+            v = self.sim.walls.velocity[w]
+            self.sim.set_wall_velocity(w, (v[0], self.test["shear_velocity"], v[2]))
+        self.sim.reset_energy()
+        if self.inertial_number > QUASI_STATIC_LIMIT:
+            self.state["warnings"].append(
+                f"inertial number {self.inertial_number:.2g} > {QUASI_STATIC_LIMIT:g}: shearing "
+                "is not quasi-static at this velocity"
+            )
+
+    def shear(self, progress, checkpoint=None):
+        """Shear to the maximum strain, recording and taking snapshots on the way."""
+        t = self.test
+        max_delta = t["max_shear_strain"] * self.box.width
+        record_delta = t["output_interval_strain"] * self.box.width
+        snapshot_deltas = sorted(s * self.box.width for s in t["snapshot_strains"])
+        while True:
+            delta = self.shear_displacement
+            s = self.state
+            while s["next_record"] * record_delta <= delta + 1e-12:
+                self._record()
+                s["next_record"] += 1
+            while (
+                s["next_snapshot"] < len(snapshot_deltas)
+                and snapshot_deltas[s["next_snapshot"]] <= delta + 1e-12
+            ):
+                self._snapshot(t["snapshot_strains"][s["next_snapshot"]])
+                s["next_snapshot"] += 1
+            if delta >= max_delta - 1e-12:
+                break
+            progress.update("shearing", delta / self.box.width, t["max_shear_strain"])
+            if checkpoint is not None:
+                checkpoint(self)
+            self._servo(integrate=True)
+            self.sim.run(self._chunk())
+        s["phase"] = "done"
+
+    def _record(self):
+        sim = self.sim
+        e = sim.energy()
+        pair_contacts, wall_contacts = sim.contact_count()
+        delta = self.shear_displacement
+        dz = float(sim.walls.centre[self.top, 2]) - self.state["shear_start_z"]
+        sigma = self.measured_normal_stress()
+        self.records.append(
+            [
+                sim.time - self.state["shear_start_time"],
+                delta,
+                delta / self.box.width,
+                self.measured_shear_stress(),
+                sigma,
+                dz,
+                dz / self.height,
+                self.state["servo_velocity"],
+                (sigma - self.normal_stress) / self.normal_stress,
+                pair_contacts,
+                wall_contacts,
+                M.coordination_number(sim),
+                M.unbalanced_force_ratio(sim),
+                e["kinetic_translational"],
+                e["kinetic_rotational"],
+                e["strain"],
+                e["friction_dissipation"],
+                e["local_damping_dissipation"] + e["viscous_damping_dissipation"],
+                e["gravity_work"],
+                e["boundary_work"],
+                e["relative_balance_error"],
+            ]
+        )
+
+    def _snapshot(self, target_strain):
+        """Body poses and displacements, and every touching contact (for force chains)."""
+        sim = self.sim
+        n_p, n_w = sim.counters[0], sim.counters[1]
+        body, x = sim.spheres.body, sim.spheres.position
+        pairs, walls = sim.pairs, sim.wall_contacts
+        p = np.nonzero(pairs.normal_force[:n_p] > 0)[0]
+        w = np.nonzero(walls.normal_force[:n_w] > 0)[0]
+        # normals from partner to sphere: centre to centre, or contact point to sphere centre
+        towards = np.concatenate(
+            [x[pairs.first[p]] - x[pairs.second[p]], x[walls.sphere[w]] - walls.point[w]]
+        )
+        b1 = np.concatenate([body[pairs.first[p]], body[walls.sphere[w]]])
+        b2 = np.concatenate([body[pairs.second[p]], -1 - walls.wall[w]])  # -1 - k: wall k
+        point = np.concatenate([pairs.point[p], walls.point[w]])
+        centres = sim.bodies.position
+        partner = np.where((b2 >= 0)[:, None], centres[np.maximum(b2, 0)], point)
+        self.snapshots.append(
+            {
+                "snapshot_strain": float(target_strain),
+                "snapshot_shear_strain": self.shear_displacement / self.box.width,
+                "snapshot_time": sim.time - self.state["shear_start_time"],
+                "body_position": centres.copy(),
+                "body_quaternion": sim.bodies.quaternion.copy(),
+                "body_displacement": centres - self.reference_position,
+                "contact_body1": b1,
+                "contact_body2": b2,
+                "contact_point": point,
+                "contact_normal": towards / np.linalg.norm(towards, axis=1)[:, None],
+                "contact_normal_force": np.concatenate(
+                    [pairs.normal_force[p], walls.normal_force[w]]
+                ),
+                "contact_force": np.concatenate([pairs.force[p], walls.force[w]]),
+                "contact_branch": centres[b1] - partner,
+            }
+        )
+
+    # --- checkpoints -------------------------------------------------------------------------
+    def checkpoint_arrays(self):
+        arrays = {f"sim.{k}": v for k, v in self.sim.state_arrays().items()}
+        arrays["test.state"] = np.array(json.dumps(self.state))
+        arrays["test.records"] = np.array(self.records, dtype=np.float64).reshape(-1, len(RECORDED))
+        arrays["test.layer"] = self.layer
+        arrays["test.reference_position"] = self.reference_position
+        arrays["test.snapshot_count"] = np.array(len(self.snapshots))
+        for k, snap in enumerate(self.snapshots):
+            for name, value in snap.items():
+                arrays[f"snapshot{k}.{name}"] = np.asarray(value)
+        return arrays
+
+    def restore(self, arrays):
+        self.sim.restore_state({k[4:]: v for k, v in arrays.items() if k.startswith("sim.")})
+        self.state = json.loads(str(arrays["test.state"]))
+        self.records = [list(row) for row in np.asarray(arrays["test.records"])]
+        self.layer = np.asarray(arrays["test.layer"])
+        self.reference_position = np.asarray(arrays["test.reference_position"])
+        self.snapshots = []
+        for k in range(int(arrays["test.snapshot_count"])):
+            prefix = f"snapshot{k}."
+            snap = {}
+            for key, value in arrays.items():
+                if key.startswith(prefix):
+                    name = key[len(prefix) :]
+                    v = np.asarray(value)
+                    snap[name] = float(v) if v.ndim == 0 else v
+            self.snapshots.append(snap)
+
+
+class Checkpointer:
+    """Writes the run's checkpoint every ``minutes`` of wall time (atomically)."""
+
+    def __init__(self, path, minutes, interrupt_after=None):
+        self.path = Path(path)
+        self.interval = 60.0 * minutes
+        self.last = time.monotonic()
+        self.interrupt_after = interrupt_after  # tests: stop after this many checkpoints
+        self.written = 0
+
+    def __call__(self, test):
+        if time.monotonic() - self.last < self.interval:
+            return
+        self.write(test)
+        if self.interrupt_after is not None and self.written >= self.interrupt_after:
+            raise Interrupted(f"stopped after checkpoint {self.written} at step {test.sim.step}")
+
+    def write(self, test):
+        tmp = self.path.with_name(self.path.name + ".tmp.npz")
+        np.savez(tmp, **test.checkpoint_arrays())
+        tmp.replace(self.path)
+        self.written += 1
+        self.last = time.monotonic()
