@@ -24,13 +24,13 @@ from numba import njit
 from .vector import cross, dot
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def series_stiffness(k1, k2):
     """Contact stiffness of two linear springs in series, k1 k2 / (k1 + k2)."""
     return k1 * k2 / (k1 + k2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def linear_normal_force(overlap, normal_stiffness, normal_velocity, dashpot):
     """(elastic, total) normal force magnitudes; the total is clipped at zero (no tension)."""
     elastic = normal_stiffness * overlap
@@ -40,7 +40,7 @@ def linear_normal_force(overlap, normal_stiffness, normal_velocity, dashpot):
     return elastic, total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
     """Rotate the stored shear force into the plane normal to n.
 
@@ -61,7 +61,7 @@ def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
     return px + twist * tx, py + twist * ty, pz + twist * tz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
     """Incremental shear force with the Coulomb cap.
 
@@ -85,7 +85,7 @@ def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
     return sx, sy, sz, dissipated
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def contact_point_velocity(bodies, b, px, py, pz):
     """Velocity of the material point (px, py, pz) of body b."""
     rx = px - bodies.position[b, 0]
@@ -97,7 +97,7 @@ def contact_point_velocity(bodies, b, px, py, pz):
     return v[b, 0] + cx, v[b, 1] + cy, v[b, 2] + cz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _open_contact(contacts, k, shear_stiffness):
     """Zero an opened contact; returns the shear-spring energy it held (lost to friction)."""
     f0, f1, f2 = contacts.shear_force[k, 0], contacts.shear_force[k, 1], contacts.shear_force[k, 2]
@@ -108,14 +108,14 @@ def _open_contact(contacts, k, shear_stiffness):
     return (f0 * f0 + f1 * f1 + f2 * f2) / (2.0 * shear_stiffness)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dashpot_work(contacts, k, normal_velocity, dt):
     """Dissipation of the last step's dashpot force, with the mean normal velocity over that
     step (the velocity before it was stored, the one after it is the current one)."""
     return -contacts.dashpot_force[k] * 0.5 * (contacts.normal_velocity[k] + normal_velocity) * dt
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
     """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
     pairs.slot_force[slot, 0], pairs.slot_force[slot, 1], pairs.slot_force[slot, 2] = fx, fy, fz
@@ -130,7 +130,7 @@ def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
     pairs.slot_torque[slot, 0], pairs.slot_torque[slot, 1], pairs.slot_torque[slot, 2] = tx, ty, tz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _was_touching(contacts, k):
     """A contact holds a force from the previous step (the dashpot may clip Fn to zero)."""
     fs = contacts.shear_force
@@ -139,7 +139,7 @@ def _was_touching(contacts, k):
     return held + abs(fs[k, 0]) + abs(fs[k, 1]) + abs(fs[k, 2]) != 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
     """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1."""
     dt = params.dt
@@ -219,7 +219,7 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
     return bad_pair
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def nearest_point_on_wall(walls, k, px, py, pz):
     """Nearest point of the rectangle k to (px, py, pz) and the signed normal distance."""
     c = walls.centre
@@ -235,7 +235,7 @@ def nearest_point_on_wall(walls, k, px, py, pz):
     return qx, qy, qz, height
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, accumulators):
     """Forces of every listed sphere-wall pair, and the loads and work of each wall.
 

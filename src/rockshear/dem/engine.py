@@ -9,6 +9,10 @@ One step, in order (read ``advance`` top to bottom):
 5. integrate translation and rotation (local damping),
 6. place member spheres, move walls, check the rebuild criterion and the guards.
 
+Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan (which
+the non-finite guard reports) instead of a Python-style check on every division, which made
+the rotation kernel four times slower.
+
 The loop runs inside numba for many steps at once; it stops early with a status code when a
 guard trips or a contact list outgrows its arrays, and ``Simulation.run`` turns that into a
 grown array (and goes on) or a clear ``SimulationError``.
@@ -41,7 +45,7 @@ class SimulationError(RuntimeError):
     """A guard of the step loop tripped: the message names the step, the body and the cause."""
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _check_bodies(bodies, lo, hi):
     """(status, body) for the first body with a non-finite state or outside the domain."""
     for b in range(bodies.mass.shape[0]):
@@ -56,7 +60,7 @@ def _check_bodies(bodies, lo, hi):
     return S.OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
     """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
     dt = params.dt
@@ -110,7 +114,7 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
     return n_steps
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts):
     """Energy in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks)."""
     energy = 0.0
@@ -141,7 +145,7 @@ def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts
     return energy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rotational_kinetic_energy(bodies):
     energy = 0.0
     for b in range(bodies.mass.shape[0]):

@@ -24,7 +24,7 @@ from numba import njit
 from .vector import quaternion_rate, rotate_to_body, rotate_to_world
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     """Gather contact forces and torques onto bodies in a fixed order (no racing scatter).
 
@@ -61,7 +61,7 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
         bodies.torque[b, 0], bodies.torque[b, 1], bodies.torque[b, 2] = tx, ty, tz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _damped(force, velocity, alpha):
     """Local damping force -alpha |F| sign(v) of one degree of freedom (branch-free: the sign
     of a velocity near rest is unpredictable)."""
@@ -69,7 +69,7 @@ def _damped(force, velocity, alpha):
     return -alpha * abs(force) * sign
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     """Leapfrog translation with local damping on the unbalanced force.
 
@@ -96,7 +96,31 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     accumulators[1] += dissipated
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2):
+    """A single sphere: isotropic inertia, so omega = L / I exactly; its orientation only
+    labels the body (it moves no member), advanced to first order. Returns the damping loss."""
+    L, w, q = bodies.angular_momentum, bodies.angular_velocity, bodies.quaternion
+    inverse = 1.0 / bodies.principal_inertia[b, 0]
+    L[b, 0] += dt * t0
+    L[b, 1] += dt * t1
+    L[b, 2] += dt * t2
+    n0, n1, n2 = L[b, 0] * inverse, L[b, 1] * inverse, L[b, 2] * inverse
+    dissipated = -(d0 * (w[b, 0] + n0) + d1 * (w[b, 1] + n1) + d2 * (w[b, 2] + n2)) * 0.5 * dt
+    w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
+    # dq/dt = 1/2 (0, omega_world) q
+    q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
+    h = 0.5 * dt
+    r0 = q0 - h * (n0 * q1 + n1 * q2 + n2 * q3)
+    r1 = q1 + h * (n0 * q0 + n1 * q3 - n2 * q2)
+    r2 = q2 + h * (n1 * q0 + n2 * q1 - n0 * q3)
+    r3 = q3 + h * (n2 * q0 + n0 * q2 - n1 * q1)
+    unit = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
+    q[b, 0], q[b, 1], q[b, 2], q[b, 3] = r0 * unit, r1 * unit, r2 * unit, r3 * unit
+    return dissipated
+
+
+@njit(cache=True, error_model="numpy")
 def rotate_bodies(bodies, dt, alpha, accumulators):
     dissipated = 0.0
     q = bodies.quaternion
@@ -111,6 +135,9 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
         d1 = _damped(t1, w[b, 1], alpha)
         d2 = _damped(t2, w[b, 2], alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
+        if bodies.first_sphere[b + 1] - bodies.first_sphere[b] == 1:
+            dissipated += _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2)
+            continue
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         # reciprocals once: divisions and square roots sit on the critical path of each body
         k0, k1, k2 = 1.0 / inertia[b, 0], 1.0 / inertia[b, 1], 1.0 / inertia[b, 2]
@@ -149,7 +176,7 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
     accumulators[1] += dissipated
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def place_member_spheres(bodies, spheres):
     """World centres of member spheres; returns the largest squared displacement since rebuild."""
     largest = 0.0
@@ -172,7 +199,7 @@ def place_member_spheres(bodies, spheres):
     return largest
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def move_walls(walls, dt):
     """Translate walls at their prescribed velocity; returns the largest travel since rebuild."""
     largest = 0.0

@@ -18,13 +18,13 @@ from numba import njit
 from .contact import nearest_point_on_wall
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cell_of(x, lo, width, n_cells):
     c = int((x - lo) / width)
     return min(max(c, 0), n_cells - 1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _sort_into_cells(positions, lo, width, shape):
     """Counting sort of the spheres by cell: (cell_start, sorted sphere ids, cell of each)."""
     m = positions.shape[0]
@@ -49,7 +49,7 @@ def _sort_into_cells(positions, lo, width, shape):
     return count, order, cell_of_sphere
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def find_sphere_pairs(spheres, skin, lo, hi, capacity):
     """Candidate pairs (i < j, different bodies) within r_i + r_j + skin, grouped by i.
 
@@ -95,7 +95,7 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
     return first, second, pair_start, n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def find_wall_contacts(spheres, walls, skin, capacity):
     """Sphere-wall candidates (within r + skin, centre on the wall's side), sorted by sphere."""
     x = spheres.position
@@ -121,7 +121,7 @@ def find_wall_contacts(spheres, walls, skin, capacity):
     return sphere, wall, sphere_start, n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _carry_pair_history(pairs, n_old, first, second, n_new):
     """Index in the old list of each new pair (-1: new), for carrying the history over."""
     old = np.full(n_new, -1, np.int64)
@@ -134,7 +134,7 @@ def _carry_pair_history(pairs, n_old, first, second, n_new):
     return old
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _carry_wall_history(contacts, n_old, sphere, wall, n_new):
     old = np.full(n_new, -1, np.int64)
     for k in range(n_new):
@@ -146,7 +146,7 @@ def _carry_wall_history(contacts, n_old, sphere, wall, n_new):
     return old
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _reorder_history(contacts, old, n_new):
     """Contact history (forces of the last step) of surviving contacts in the new order."""
     normal = np.zeros(n_new)
@@ -166,7 +166,7 @@ def _reorder_history(contacts, old, n_new):
     contacts.shear_force[:n_new] = shear
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _assign_force_slots(pairs, n_pairs, n_spheres):
     """Give each pair one force slot per sphere, grouped by sphere in increasing pair order.
 
@@ -192,7 +192,7 @@ def _assign_force_slots(pairs, n_pairs, n_spheres):
     pairs.slot_torque[: 2 * n_pairs] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, params):
     """Rebuild both Verlet lists in place; returns 0, or the capacity needed (pairs, walls)."""
     m = spheres.position.shape[0]

@@ -9,17 +9,17 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def dot(ax, ay, az, bx, by, bz):
     return ax * bx + ay * by + az * bz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def rotate_to_world(w, x, y, z, bx, by, bz):
     """R(q) b for the unit quaternion q = (w, x, y, z)."""
     # t = 2 (q_vec x b); R b = b + w t + q_vec x t  (two cross products, no matrix)
@@ -29,7 +29,7 @@ def rotate_to_world(w, x, y, z, bx, by, bz):
     return bx + w * tx + ux, by + w * ty + uy, bz + w * tz + uz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def rotate_to_body(w, x, y, z, wx, wy, wz):
     """R(q)^T w: the world vector w expressed in the body frame."""
     x, y, z = -x, -y, -z
@@ -39,7 +39,7 @@ def rotate_to_body(w, x, y, z, wx, wy, wz):
     return wx + w * tx + ux, wy + w * ty + uy, wz + w * tz + uz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def quaternion_rate(w, x, y, z, ox, oy, oz):
     """dq/dt = 1/2 q (0, omega_body) for the body-frame angular velocity omega_body."""
     return (
