@@ -1,7 +1,14 @@
-"""Command line: `rockshear bench` (more subcommands come with the test protocol)."""
+"""rockshear: numerical direct-shear campaigns on crushed rock (DEM).
+
+rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
+rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
+rockshear bench [--particles clumps|spheres] [--steps N] [--json]
+"""
 
 import argparse
 import sys
+
+from .dem.engine import SimulationError
 
 
 def _positive_int(text):
@@ -11,9 +18,38 @@ def _positive_int(text):
     return value
 
 
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
 def build_parser():
-    parser = argparse.ArgumentParser(prog="rockshear", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="rockshear", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
     sub = parser.add_subparsers(dest="command", required=True)
+
+    specimen = sub.add_parser("specimen", help="generate a specimen (clumps in the shear box)")
+    specimen.add_argument("--config", help="workflow config YAML (default: built-in defaults)")
+    specimen.add_argument("--gradation", required=True, help="gradation name, e.g. A")
+    specimen.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    specimen.add_argument("-o", "--output", required=True, help="specimen netCDF file")
+
+    shear = sub.add_parser("shear", help="consolidate and shear a specimen")
+    shear.add_argument("specimen", help="specimen netCDF file")
+    shear.add_argument("--config", help="workflow config YAML (default: built-in defaults)")
+    shear.add_argument("--normal-stress-kpa", type=_positive_float, required=True)
+    shear.add_argument(
+        "--stiffness", type=_positive_float, default=None, help="particle kn = ks, N/m"
+    )
+    shear.add_argument("-o", "--output", required=True, help="run netCDF file")
+    shear.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+
     bench = sub.add_parser("bench", help="time the DEM engine on a dense shear-box packing")
     bench.add_argument("--particles", choices=("clumps", "spheres"), default="clumps")
     bench.add_argument("--steps", type=_positive_int, default=20000, help="timed steps")
@@ -24,13 +60,46 @@ def build_parser():
     return parser
 
 
-def main(argv=None):
-    args = build_parser().parse_args(argv)
+def _run(args):
     if args.command == "bench":
         from .bench import main as bench_main
 
         bench_main(args.particles, args.steps, args.json, args.parents)
+        return 0
+    from .config import load_config
+
+    config = load_config(args.config)
+    if args.command == "specimen":
+        from .runs import make_specimen
+
+        if args.gradation not in config["gradations"]:
+            raise ValueError(
+                f"--gradation: unknown {args.gradation!r}; allowed: {sorted(config['gradations'])}"
+            )
+        make_specimen(config, args.gradation, args.seed, args.output)
+    elif args.command == "shear":
+        from .runs import run_direct_shear
+
+        stiffness = args.stiffness or config["contact"]["stiffness"]
+        run_direct_shear(
+            config, args.specimen, args.normal_stress_kpa, stiffness, args.output, args.resume
+        )
     return 0
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return _run(args)
+    except (ValueError, FileNotFoundError) as error:
+        # bad input: one line naming the option, no traceback
+        print(f"rockshear {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except SimulationError as error:
+        print(f"rockshear {args.command}: simulation failed: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
 
 
 if __name__ == "__main__":

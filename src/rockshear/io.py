@@ -113,3 +113,116 @@ def read_specimen(path):
         top_plate_z=float(ds.attrs["top_plate_z"]),
         metadata=metadata,
     )
+
+
+# --- runs ------------------------------------------------------------------------------------
+def run_dataset(test, specimen_path, config_slice):
+    """The time series, snapshots and metadata of a finished DirectShearTest."""
+    from .protocol.direct_shear import RECORDED
+
+    records = np.asarray(test.records, dtype=np.float64).reshape(-1, len(RECORDED))
+    data = {
+        name: variable(("record",), records[:, k], units, long_name)
+        for k, (name, (units, long_name)) in enumerate(RECORDED.items())
+    }
+    snaps = test.snapshots
+    if snaps:
+        data["snapshot_shear_strain"] = variable(
+            ("snapshot",), [s["snapshot_shear_strain"] for s in snaps], "1", "shear strain reached"
+        )
+        data["snapshot_time"] = variable(
+            ("snapshot",), [s["snapshot_time"] for s in snaps], "s", "time since shearing began"
+        )
+        for name, long_name, dims, units in (
+            ("body_position", "clump centroid", ("snapshot", "body", "xyz"), "m"),
+            (
+                "body_quaternion",
+                "clump orientation, principal frame to world (w, x, y, z)",
+                ("snapshot", "body", "quaternion"),
+                "1",
+            ),
+            (
+                "body_displacement",
+                "clump displacement since shearing began",
+                ("snapshot", "body", "xyz"),
+                "m",
+            ),
+        ):
+            data[name] = variable(dims, np.stack([s[name] for s in snaps]), units, long_name)
+        counts = [len(s["contact_normal_force"]) for s in snaps]
+        data["snapshot_contact_count"] = variable(
+            ("snapshot",),
+            counts,
+            "1",
+            "contacts of each snapshot in the contact list",
+            sample_dimension="contact",
+        )
+        for name, long_name, units, trailing in (
+            ("contact_body1", "first body of the contact", "1", ()),
+            ("contact_body2", "second body of the contact (-1 - k: wall k)", "1", ()),
+            ("contact_point", "contact point", "m", ("xyz",)),
+            ("contact_normal", "unit normal, from body 2 towards body 1", "1", ("xyz",)),
+            ("contact_normal_force", "normal force magnitude", "N", ()),
+            ("contact_force", "total contact force on body 1", "N", ("xyz",)),
+            (
+                "contact_branch",
+                "branch vector from body 2 (or the wall point) to body 1",
+                "m",
+                ("xyz",),
+            ),
+        ):
+            values = np.concatenate([np.asarray(s[name]) for s in snaps])
+            data[name] = variable(("contact", *trailing), values, units, long_name)
+    data["layer"] = variable(
+        ("body",), test.layer, "1", "horizontal band at the end of consolidation"
+    )
+    data["parent_diameter"] = variable(
+        ("body",), test.specimen.parent_diameter, "m", "diameter of the parent sphere"
+    )
+    data["template"] = variable(("body",), test.specimen.template, "1", "clump template index")
+    coords = {
+        "xyz": ("xyz", list(XYZ)),
+        "quaternion": ("quaternion", list(QUATERNION)),
+        "template_name": ("template", test.specimen.template_names),
+    }
+    if snaps:
+        coords["snapshot_strain"] = variable(
+            ("snapshot",), [s["snapshot_strain"] for s in snaps], "1", "requested snapshot strain"
+        )
+    specimen_attrs = {
+        f"specimen_{k}": v
+        for k, v in test.specimen.metadata.items()
+        if k
+        in (
+            "porosity",
+            "bulk_density",
+            "coordination_number",
+            "gradation",
+            "seed",
+            "particle_count",
+            "specimen_height",
+            "deposition_friction",
+        )
+    }
+    attrs = {
+        "title": (
+            f"rockshear direct shear test, gradation {test.specimen.gradation}, "
+            f"{test.normal_stress / 1e3:g} kPa, stiffness {test.stiffness:g} N/m"
+        ),
+        "Conventions": "CF-1.8",
+        "normal_stress_target": test.normal_stress,
+        "normal_stress_target_units": "Pa",
+        "particle_stiffness": test.stiffness,
+        "particle_stiffness_units": "N/m",
+        "shear_velocity": test.test["shear_velocity"],
+        "inertial_number": test.inertial_number,
+        "time_step": test.sim.dt,
+        "steps": test.sim.step,
+        "specimen_file": str(specimen_path),
+        "warnings": "; ".join(test.state["warnings"]),
+        "config": json.dumps(config_slice, sort_keys=True),
+        **_attributes(test.state["consolidation"]),
+        **_attributes(specimen_attrs),
+        **provenance(),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -1,0 +1,145 @@
+"""The edges of a run: a specimen file, or a direct shear test from a specimen file to a run
+file, with progress on stderr, checkpoints and resume. Physics stays in `protocol`."""
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import io
+from .protocol.direct_shear import Checkpointer, DirectShearTest, Interrupted
+from .protocol.specimen import generate_specimen
+
+
+class Progress:
+    """One status line on stderr: redrawn in a terminal, a line every ``every`` s in a log."""
+
+    def __init__(self, label, stream=None, every=10.0):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.tty = getattr(self.stream, "isatty", lambda: False)()
+        self.every = 0.5 if self.tty else every
+        self.last = 0.0
+        self.started = time.monotonic()
+        self.steps_at_start = None
+
+    def say(self, message):
+        end = "\n"
+        if self.tty:
+            self.stream.write("\r\033[K")
+        self.stream.write(f"{self.label}: {message}{end}")
+        self.stream.flush()
+
+    def update(self, phase, a, b, sim=None):
+        now = time.monotonic()
+        if now - self.last < self.every:
+            return
+        self.last = now
+        if phase == "consolidation":
+            text = f"consolidation, stress error {a:.1%}, unbalanced force ratio {b:.2g}"
+        else:
+            elapsed = now - self.started
+            rate = a / elapsed if elapsed > 0 else 0.0
+            eta = (b - a) / rate if rate > 0 else float("nan")
+            filled = int(30 * a / b)
+            bar = "#" * filled + "." * (30 - filled)
+            text = f"[{bar}] shear strain {a:.2%} of {b:.2%}"
+            if self.steps_at_start is not None and sim is not None:
+                text += f", {(sim.step - self.steps_at_start) / elapsed:.0f} steps/s"
+            if np.isfinite(eta):
+                text += f", {eta / 60:.1f} min left"
+        end = "" if self.tty else "\n"
+        prefix = "\r\033[K" if self.tty else ""
+        self.stream.write(f"{prefix}{self.label}: {text}{end}")
+        self.stream.flush()
+
+
+def config_slice(config, *keys):
+    return {k: config[k] for k in keys}
+
+
+def make_specimen(config, gradation, seed, output, stream=None):
+    progress = Progress(f"specimen {gradation} seed {seed}", stream)
+    specimen = generate_specimen(config, gradation, seed, progress=progress.say)
+    dataset = io.specimen_dataset(
+        specimen, config_slice(config, "gradations", "templates", "specimen", "contact", "engine")
+    )
+    io.write_atomically(dataset, output)
+    m = specimen.metadata
+    progress.say(
+        f"wrote {output}: {m['particle_count']} clumps, bulk density {m['bulk_density']:.1f} "
+        f"kg/m3, porosity {m['porosity']:.3f}, coordination {m['coordination_number']:.2f}"
+    )
+    return specimen
+
+
+class _ShearProgress(Progress):
+    def update(self, phase, a, b):
+        super().update(phase, a, b, self.sim)
+
+
+def run_direct_shear(
+    config,
+    specimen_path,
+    normal_stress_kpa,
+    stiffness,
+    output,
+    resume=False,
+    stream=None,
+    interrupt_after_checkpoints=None,
+):
+    """Consolidate and shear one specimen; write the run file atomically.
+
+    With ``resume`` a checkpoint next to the output (``OUTPUT.checkpoint.npz``) is continued;
+    the result equals an uninterrupted run bit for bit.
+    """
+    specimen = io.read_specimen(specimen_path)
+    output = Path(output)
+    test = DirectShearTest(specimen, config, normal_stress_kpa * 1e3, stiffness)
+    label = f"shear {specimen.gradation} {normal_stress_kpa:g} kPa k={stiffness:g}"
+    progress = _ShearProgress(label, stream)
+    progress.sim = test.sim
+    checkpoint_path = output.with_name(output.name + ".checkpoint.npz")
+    checkpointer = Checkpointer(
+        checkpoint_path, config["test"]["checkpoint_minutes"], interrupt_after_checkpoints
+    )
+    if resume and checkpoint_path.exists():
+        with np.load(checkpoint_path) as arrays:
+            test.restore(dict(arrays))
+        progress.say(f"resumed from {checkpoint_path} at step {test.sim.step}")
+    elif resume:
+        progress.say(f"no checkpoint at {checkpoint_path}: starting from the beginning")
+    progress.say(
+        f"dt = {test.sim.dt:.3g} s, inertial number {test.inertial_number:.2g}, "
+        f"{len(specimen.mass)} clumps"
+    )
+    try:
+        if test.state["phase"] == "consolidation":
+            test.consolidate(progress)
+            c = test.state["consolidation"]
+            progress.say(
+                f"consolidated in {c['consolidation_time']:.3f} s: stress error "
+                f"{c['consolidation_stress_error']:.2%}, unbalanced force ratio "
+                f"{c['consolidation_unbalanced_force_ratio']:.2g}, porosity "
+                f"{c['consolidated_porosity']:.3f}"
+            )
+        progress.steps_at_start = test.sim.step
+        progress.started = time.monotonic()
+        test.shear(progress, checkpoint=checkpointer)
+    except KeyboardInterrupt:
+        if test.state["phase"] == "shearing":
+            checkpointer.write(test)
+            progress.say("interrupted: checkpoint written, continue with --resume")
+        raise
+    except Interrupted as stop:
+        progress.say(f"{stop}; continue with --resume")
+        raise
+    for warning in test.state["warnings"]:
+        progress.say(f"warning: {warning}")
+    dataset = io.run_dataset(test, specimen_path, config_slice(config, "contact", "engine", "test"))
+    io.write_atomically(dataset, output)
+    checkpoint_path.unlink(missing_ok=True)
+    tau = dataset["shear_stress"].values
+    progress.say(f"wrote {output}: peak shear stress {tau.max() / 1e3:.1f} kPa")
+    return dataset
