@@ -76,7 +76,9 @@ properties:
         exclusiveMinimum: 0
         default: 0.02
       settle_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
-      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.5, description: "m/s"}
+      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.5, description: "largest top-plate velocity while compacting, m/s"}
+      compaction_stress_kpa: {type: number, exclusiveMinimum: 0, default: 10.0, description: "first top-plate stress while compacting (doubled while the plate stalls), kPa"}
+      holding_stress_kpa: {type: number, minimum: 0, default: 1.0, description: "top-plate stress after compaction, kPa"}
       max_time: {type: number, exclusiveMinimum: 0, default: 3.0, description: "s of simulated time per stage"}
   contact:
     type: object

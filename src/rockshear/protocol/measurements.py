@@ -44,3 +44,15 @@ def wall_contact_stiffness(sim, wall):
     k_particle = sim.spheres.normal_stiffness[sim.wall_contacts.sphere[:n_w][on_wall]]
     k_wall = sim.walls.normal_stiffness[wall]
     return float(np.sum(k_particle * k_wall / (k_particle + k_wall)))
+
+
+def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity):
+    """Velocity along the wall's outward direction that removes ``gain`` of the stress error
+    (Pa, measured minus target) in one servo interval if the specimen were rigid:
+    v = gain A e / (K dt_servo), K the stiffness of the wall's contacts (PFC's servo).
+    A wall touching nothing comes towards the specimen at the largest velocity."""
+    stiffness = wall_contact_stiffness(sim, wall)
+    if stiffness == 0.0:
+        return -max_velocity
+    velocity = gain * area * stress_error / (stiffness * interval)
+    return max(-max_velocity, min(max_velocity, velocity))

@@ -8,10 +8,12 @@
    ``deposition_gravity_factor`` x g, free flight not damped, until the surface sinks by
    less than ``settle_creep`` x d_min per 0.05 s (a frictionless deposit creeps for a long
    time without gaining density that the plate would not give it anyway).
-4. Compaction: the top plate comes down from the surface at ``compaction_velocity`` until the
-   specimen height is the box height (the target density); if the deposit is already lower,
-   nothing is pressed and the higher density is recorded.
-5. Friction is raised to the particle value and the specimen settles under the held plate.
+4. Compaction: a stress-controlled top plate presses the deposit (still frictionless) down
+   to the box height (the target density), pushing harder while it stalls, then unloads to
+   ``holding_stress_kpa``; if the deposit is already lower, nothing is pressed and the
+   higher density is recorded.
+5. Friction is raised to the particle value and the specimen settles under the plate, which
+   is then held in place.
 """
 
 from dataclasses import dataclass, field
@@ -22,7 +24,12 @@ from ..dem.engine import Simulation
 from ..dem.scene import Scene
 from ..dem.vector import matrix_from_quaternion, quaternion_from_matrix
 from ..templates import default_templates, templates_from_mapping
-from .measurements import coordination_number, specimen_surface, unbalanced_force_ratio
+from .measurements import (
+    coordination_number,
+    servo_velocity,
+    specimen_surface,
+    unbalanced_force_ratio,
+)
 from .packing import place_clumps_in_column
 from .shear_box import ShearBox
 
@@ -93,6 +100,54 @@ def _settle(sim, ratio, max_time, chunk=1000):
         if current < ratio:
             break
     return current
+
+
+def _hold_plate_stress(sim, top, area, stress, max_time, max_velocity, interval_steps=10):
+    """Servo the top plate to ``stress`` (Pa) until it is within 10 % (and 1 kPa) of it and
+    the unbalanced-force ratio is below 1e-2, or ``max_time`` s; returns the plate stress."""
+    interval = interval_steps * sim.dt
+    stop = sim.time + max_time
+    while sim.time < stop:
+        for _ in range(20):
+            error = float(sim.walls.force[top, 2]) / area - stress
+            v = servo_velocity(sim, top, area, error, interval, 0.3, max_velocity)
+            sim.set_wall_velocity(top, (0.0, 0.0, v))
+            sim.run(interval_steps)
+        if abs(error) < max(0.1 * stress, 1e3) and unbalanced_force_ratio(sim) < 1e-2:
+            break
+    sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
+    return float(sim.walls.force[top, 2]) / area
+
+
+def _compact(sim, top, box, spec):
+    """Press the frictionless deposit down to the box height with a stress-controlled plate,
+    then unload it to the holding stress.
+
+    Clumps interlock even without friction, so the compaction stress starts at
+    ``compaction_stress_kpa`` and doubles whenever the plate stalls above the box height (as
+    tamping would push harder); unloading before friction is raised keeps that stress from
+    being locked into the specimen. Returns the largest compaction stress used (Pa).
+    """
+    area = box.length * box.width
+    stress = 1e3 * spec["compaction_stress_kpa"]
+    v_max = spec["compaction_velocity"]
+    stop = sim.time + spec["max_time"]
+    interval_steps = 10
+    window = max(1, int(0.01 / (interval_steps * sim.dt)))  # stall test every 0.01 s
+    while sim.walls.centre[top, 2] > box.height and sim.time < stop:
+        before = float(sim.walls.centre[top, 2])
+        for _ in range(window):
+            error = float(sim.walls.force[top, 2]) / area - stress
+            v = servo_velocity(sim, top, area, error, interval_steps * sim.dt, 0.3, v_max)
+            sim.set_wall_velocity(top, (0.0, 0.0, v))
+            sim.run(interval_steps)
+            if sim.walls.centre[top, 2] <= box.height:
+                break
+        if before - float(sim.walls.centre[top, 2]) < 1e-3 * (before - box.height):
+            stress *= 2.0  # stalled: push harder
+    sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
+    _hold_plate_stress(sim, top, area, 1e3 * spec["holding_stress_kpa"], spec["max_time"], v_max)
+    return stress
 
 
 def generate_specimen(config, gradation, seed, progress=None):
@@ -172,11 +227,9 @@ def generate_specimen(config, gradation, seed, progress=None):
     if compacted:
         say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
         sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
-        sim.set_wall_velocity(top, (0.0, 0.0, -spec["compaction_velocity"]))
-        while sim.walls.centre[top, 2] > box.height:
-            sim.run(100)
-        sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
+        compaction_stress = _compact(sim, top, box, spec)
     else:
+        compaction_stress = 0.0
         sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
         warnings.append(
             f"the deposit settled at {deposit_height:.4f} m, below the box height: the specimen "
@@ -217,6 +270,8 @@ def generate_specimen(config, gradation, seed, progress=None):
         compacted_by_top_plate=int(compacted),
         coordination_number=coordination_number(sim),
         unbalanced_force_ratio=final_ratio,
+        top_plate_stress=float(sim.walls.force[top, 2]) / (box.length * box.width),
+        compaction_stress=compaction_stress,
         deposit_unbalanced_force_ratio=deposit_ratio,
         deposition_friction=spec["deposition_friction"],
         friction_lowered_during_deposition=int(spec["deposition_friction"] < contact["friction"]),
