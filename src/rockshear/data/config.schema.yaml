@@ -68,13 +68,13 @@ properties:
         description: gravity multiplier while the column falls (the settled state is relaxed at 1 g)
         type: number
         minimum: 1
-        default: 4.0
+        default: 8.0
       placement_gap: {type: number, minimum: 0, default: 0.001, description: "m"}
       settle_creep:
         description: deposition ends when the surface sinks by less than this x d_min in 0.05 s
         type: number
         exclusiveMinimum: 0
-        default: 0.02
+        default: 0.1
       settle_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
       compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.5, description: "largest top-plate velocity while compacting, m/s"}
       compaction_stress_kpa: {type: number, exclusiveMinimum: 0, default: 10.0, description: "first top-plate stress while compacting (doubled while the plate stalls), kPa"}
