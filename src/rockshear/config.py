@@ -96,8 +96,12 @@ def _check_consistency(config):
         )
 
 
-def validate(config):
-    """Fill defaults and validate in place; returns the config or raises ConfigError."""
+def validate(config, check_consistency=True):
+    """Fill defaults and validate in place; returns the config or raises ConfigError.
+
+    ``check_consistency=False`` skips the rules that relate sections to each other, for a
+    rule script that rebuilds a config from the slice it depends on (the whole config was
+    checked when the workflow loaded)."""
     if config is None:
         config = {}
     if not isinstance(config, dict):
@@ -109,7 +113,8 @@ def validate(config):
     )
     if errors:
         raise ConfigError(_describe(errors[0]))
-    _check_consistency(config)
+    if check_consistency:
+        _check_consistency(config)
     return config
 
 

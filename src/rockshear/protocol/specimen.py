@@ -124,8 +124,8 @@ def _compact(sim, top, box, spec):
     then unload it to the holding stress.
 
     Clumps interlock even without friction, so the compaction stress starts at
-    ``compaction_stress_kpa`` and doubles whenever the plate stalls above the box height (as
-    tamping would push harder); unloading before friction is raised keeps that stress from
+    ``compaction_stress_kpa`` and doubles whenever the plate advances by less than a tenth of
+    ``compaction_velocity`` (as tamping would push harder); unloading before friction is raised keeps that stress from
     being locked into the specimen. Returns the largest compaction stress used (Pa).
     """
     area = box.length * box.width
@@ -133,7 +133,8 @@ def _compact(sim, top, box, spec):
     v_max = spec["compaction_velocity"]
     stop = sim.time + spec["max_time"]
     interval_steps = 10
-    window = max(1, int(0.01 / (interval_steps * sim.dt)))  # stall test every 0.01 s
+    window = max(1, int(0.01 / (interval_steps * sim.dt)))  # progress test every 0.01 s
+    window_time = window * interval_steps * sim.dt
     while sim.walls.centre[top, 2] > box.height and sim.time < stop:
         before = float(sim.walls.centre[top, 2])
         for _ in range(window):
@@ -143,8 +144,8 @@ def _compact(sim, top, box, spec):
             sim.run(interval_steps)
             if sim.walls.centre[top, 2] <= box.height:
                 break
-        if before - float(sim.walls.centre[top, 2]) < 1e-3 * (before - box.height):
-            stress *= 2.0  # stalled: push harder
+        if before - float(sim.walls.centre[top, 2]) < 0.1 * v_max * window_time:
+            stress *= 2.0  # too slow (a slow creep of the damped deposit): push harder
     sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
     _hold_plate_stress(sim, top, area, 1e3 * spec["holding_stress_kpa"], spec["max_time"], v_max)
     return stress

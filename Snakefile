@@ -1,0 +1,22 @@
+# rockshear: the numerical direct-shear campaign of the study as one DAG.
+# `snakemake --cores 2` runs it all; partial targets: specimens, calibrate, campaign.
+from snakemake.utils import min_version
+
+min_version("8.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/specimen.smk"
+include: "workflow/rules/calibration.smk"
+include: "workflow/rules/shear.smk"
+include: "workflow/rules/aggregate.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        CAMPAIGN_DATASET,
+        CALIBRATION_DATASET,

@@ -1,0 +1,24 @@
+# A tiny campaign for CI and smoke tests (a couple of minutes on 2 cores): a 0.10 m box,
+# small soft particles (large time step), short shearing, 2 gradations, 2 stresses, 2 stiffnesses.
+# Run it with: snakemake --cores 2 --configfile config/small.yaml
+gradations:
+  A: {d_min: 0.018, d_max: 0.024}
+  B: {d_min: 0.022, d_max: 0.028}
+specimen:
+  box: {length: 0.10, width: 0.10, height: 0.08, wing_length: 0.012}
+  deposition_gravity_factor: 8.0
+contact:
+  stiffness: 1.0e+6
+test:
+  normal_stresses_kpa: [25, 50]
+  max_shear_strain: 0.06
+  snapshot_strains: [0.0, 0.015, 0.03]
+  shear_velocity: 0.05
+  output_interval_strain: 0.002
+calibration:
+  gradation: A
+  stiffnesses: [1.0e+6, 3.0e+6]
+campaign:
+  gradations: [A, B]
+  stiffness: 1.0e+6
+  replicates: 1

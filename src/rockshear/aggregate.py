@@ -1,0 +1,112 @@
+"""Gather run files into one labelled dataset on a common shear-strain grid.
+
+Each run's time series is interpolated (linearly) onto the grid; per-run scalars (peak shear
+stress and the strain at it, porosities, inertial number, servo statistics...) keep their own
+variables. Snapshots stay in the run files; ``run_file`` says where each run is.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+SERIES = (
+    "shear_stress",
+    "normal_stress",
+    "vertical_displacement",
+    "axial_strain",
+    "coordination_number",
+    "unbalanced_force_ratio",
+    "servo_error",
+    "friction_dissipation",
+    "damping_dissipation",
+    "boundary_work",
+    "energy_balance_error",
+)
+
+SCALARS = {
+    "peak_shear_stress": ("Pa", "largest recorded shear stress"),
+    "strain_at_peak": ("1", "shear strain at the largest recorded shear stress"),
+    "mean_normal_stress": ("Pa", "mean normal stress during shearing"),
+    "normal_stress_std": ("Pa", "standard deviation of the normal stress during shearing"),
+    "max_compression": ("m", "largest downward top-plate displacement (positive)"),
+    "final_vertical_displacement": ("m", "top-plate displacement at the end of shearing"),
+    "specimen_porosity": ("1", "porosity of the generated specimen"),
+    "consolidated_porosity": ("1", "porosity after consolidation"),
+    "inertial_number": ("1", "inertial number of the shearing"),
+    "max_energy_balance_error": ("1", "largest relative energy balance error"),
+    "steps": ("1", "time steps of the run"),
+}
+
+
+def strain_grid(max_shear_strain, interval):
+    n = int(round(max_shear_strain / interval))
+    return np.linspace(0.0, n * interval, n + 1)
+
+
+def run_scalars(ds):
+    tau = ds["shear_stress"].values
+    sigma = ds["normal_stress"].values[1:] if ds.sizes["record"] > 1 else ds["normal_stress"].values
+    dz = ds["vertical_displacement"].values
+    k = int(np.argmax(tau))
+    return {
+        "peak_shear_stress": float(tau[k]),
+        "strain_at_peak": float(ds["shear_strain"].values[k]),
+        "mean_normal_stress": float(sigma.mean()),
+        "normal_stress_std": float(sigma.std()),
+        "max_compression": float(max(0.0, -dz.min())),
+        "final_vertical_displacement": float(dz[-1]),
+        "specimen_porosity": float(ds.attrs.get("specimen_porosity", np.nan)),
+        "consolidated_porosity": float(ds.attrs.get("consolidated_porosity", np.nan)),
+        "inertial_number": float(ds.attrs["inertial_number"]),
+        "max_energy_balance_error": float(np.abs(ds["energy_balance_error"].values).max()),
+        "steps": float(ds.attrs["steps"]),
+    }
+
+
+def gather(runs, dims, grid):
+    """runs: list of (labels: {dim: value}, path); dims: the label dims in order.
+
+    Returns a Dataset with dims (*dims, shear_strain); missing combinations are NaN.
+    """
+    coords = {d: sorted({labels[d] for labels, _ in runs}) for d in dims}
+    shape = tuple(len(coords[d]) for d in dims)
+    series = {name: np.full((*shape, len(grid)), np.nan) for name in SERIES}
+    scalars = {name: np.full(shape, np.nan) for name in SCALARS}
+    files = np.full(shape, "", dtype=object)
+    units, long_names = {}, {}
+    for labels, path in runs:
+        index = tuple(coords[d].index(labels[d]) for d in dims)
+        with xr.open_dataset(path) as ds:
+            strain = ds["shear_strain"].values
+            for name in SERIES:
+                series[name][index] = np.interp(grid, strain, ds[name].values, right=np.nan)
+                units[name] = ds[name].attrs["units"]
+                long_names[name] = ds[name].attrs["long_name"]
+            for name, value in run_scalars(ds).items():
+                scalars[name][index] = value
+        files[index] = str(Path(path))
+    all_dims = (*dims, "shear_strain")
+    data = {
+        name: (all_dims, values, {"units": units[name], "long_name": long_names[name]})
+        for name, values in series.items()
+    }
+    for name, values in scalars.items():
+        data[name] = (dims, values, {"units": SCALARS[name][0], "long_name": SCALARS[name][1]})
+    data["run_file"] = (dims, files.astype(str), {"long_name": "run file (snapshots live there)"})
+    ds = xr.Dataset(data)
+    ds = ds.assign_coords({d: coords[d] for d in dims})
+    ds = ds.assign_coords(shear_strain=("shear_strain", grid))
+    ds["shear_strain"].attrs.update(units="1", long_name="shear strain delta / B")
+    for d, (unit, name) in _COORDINATE_ATTRS.items():
+        if d in ds.coords:
+            ds[d].attrs.update(units=unit, long_name=name)
+    return ds
+
+
+_COORDINATE_ATTRS = {
+    "gradation": ("1", "gradation"),
+    "normal_stress": ("kPa", "target normal stress"),
+    "replicate": ("1", "replicate (specimen seed)"),
+    "stiffness": ("N/m", "particle normal and shear stiffness"),
+}

@@ -1,0 +1,23 @@
+rule specimen:
+    output:
+        "results/specimens/{gradation}/seed{seed}.nc",
+    log:
+        "logs/specimen/{gradation}/seed{seed}.log",
+    benchmark:
+        "benchmarks/specimen/{gradation}/seed{seed}.tsv"
+    conda:
+        "../envs/rockshear.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    params:
+        config=specimen_slice,
+        engine_version=ENGINE_VERSION,
+    script:
+        "../scripts/specimen.py"
+
+
+rule specimens:
+    input:
+        all_specimens(),

@@ -1,0 +1,1 @@
+../../src/rockshear/data/config.schema.yaml
