@@ -15,8 +15,12 @@ include: "workflow/rules/shear.smk"
 include: "workflow/rules/aggregate.smk"
 
 
+# the run files are listed too, so that a deleted run is made again (Snakemake would
+# otherwise leave a missing intermediate file alone while the dataset is up to date)
 rule all:
     default_target: True
     input:
         CAMPAIGN_DATASET,
         CALIBRATION_DATASET,
+        campaign_runs(),
+        calibration_runs(),

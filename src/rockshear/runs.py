@@ -1,6 +1,8 @@
 """The edges of a run: a specimen file, or a direct shear test from a specimen file to a run
 file, with progress on stderr, checkpoints and resume. Physics stays in `protocol`."""
 
+import hashlib
+import json
 import sys
 import time
 from pathlib import Path
@@ -10,6 +12,7 @@ import numpy as np
 from . import io
 from .protocol.direct_shear import Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
+from .provenance import engine_version
 
 
 class Progress:
@@ -74,6 +77,20 @@ def make_specimen(config, gradation, seed, output, stream=None):
     return specimen
 
 
+def run_key(config, specimen, normal_stress_kpa, stiffness):
+    """Identifies what a checkpoint may be resumed for: parameters, specimen, engine code."""
+    digest = hashlib.sha1()
+    for part in (
+        json.dumps(config_slice(config, "test", "contact", "engine"), sort_keys=True),
+        json.dumps(config["specimen"]["box"], sort_keys=True),
+        repr((float(normal_stress_kpa), float(stiffness), engine_version())),
+    ):
+        digest.update(part.encode())
+    digest.update(np.ascontiguousarray(specimen.position).tobytes())
+    digest.update(np.ascontiguousarray(specimen.template_orientation).tobytes())
+    return digest.hexdigest()
+
+
 class _ShearProgress(Progress):
     def update(self, phase, a, b):
         super().update(phase, a, b, self.sim)
@@ -104,10 +121,16 @@ def run_direct_shear(
     checkpointer = Checkpointer(
         checkpoint_path, config["test"]["checkpoint_minutes"], interrupt_after_checkpoints
     )
+    key = run_key(config, specimen, normal_stress_kpa, stiffness)
+    test.state["run_key"] = key
     if resume and checkpoint_path.exists():
         with np.load(checkpoint_path) as arrays:
-            test.restore(dict(arrays))
-        progress.say(f"resumed from {checkpoint_path} at step {test.sim.step}")
+            saved = json.loads(str(arrays["test.state"])).get("run_key")
+            if saved == key:
+                test.restore(dict(arrays))
+                progress.say(f"resumed from {checkpoint_path} at step {test.sim.step}")
+            else:
+                progress.say(f"{checkpoint_path} belongs to other parameters: starting afresh")
     elif resume:
         progress.say(f"no checkpoint at {checkpoint_path}: starting from the beginning")
     progress.say(

@@ -25,3 +25,4 @@ rule calibration_run:
 rule calibrate:
     input:
         CALIBRATION_DATASET,
+        calibration_runs(),

@@ -26,3 +26,4 @@ rule campaign_run:
 rule campaign:
     input:
         CAMPAIGN_DATASET,
+        campaign_runs(),

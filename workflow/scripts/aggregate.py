@@ -10,7 +10,9 @@ from rockshear.io import write_atomically  # noqa: E402
 
 sm = snakemake  # noqa: F821
 # the run paths are literal: .../{gradation or k<stiffness>}/{sigma}kPa/seed{seed}.nc
-PATTERN = re.compile(r"/(?:k(?P<stiffness>[^/]+)|(?P<gradation>[^/]+))/(?P<sigma>[^/]+)kPa/seed(?P<seed>\d+)\.nc$")
+PATTERN = re.compile(
+    r"/(?:k(?P<stiffness>[^/]+)|(?P<gradation>[^/]+))/(?P<sigma>[^/]+)kPa/seed(?P<seed>\d+)\.nc$"
+)
 runs = []
 for path in sm.input.runs:
     m = PATTERN.search(path)

@@ -7,6 +7,8 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "a", buffering=1)  # noqa: F821 (snakemake global)
 
+import os  # noqa: E402
+
 import yaml  # noqa: E402
 
 from rockshear.config import validate  # noqa: E402
@@ -23,6 +25,12 @@ config = validate(
     },
     check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
 )
+# fault injection for the workflow's own tests (keep-going, cluster retries): runs whose
+# output path contains one of these comma-separated strings fail on purpose
+for marker in filter(None, os.environ.get("ROCKSHEAR_INJECT_FAILURE", "").split(",")):
+    if marker in sm.output[0]:
+        raise RuntimeError(f"injected failure for {sm.output[0]} (ROCKSHEAR_INJECT_FAILURE)")
+
 stiffness = sm.params.stiffness
 if stiffness == "calibrated":
     with open(sm.input.selected_stiffness) as f:

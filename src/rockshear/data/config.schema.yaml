@@ -124,6 +124,21 @@ properties:
       servo_interval_steps: {type: integer, minimum: 1, default: 10}
       servo_max_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "m/s"}
       checkpoint_minutes: {type: number, exclusiveMinimum: 0, default: 5.0}
+  analysis:
+    description: options of the analysis rules (no simulation depends on them)
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      smoothing_records: {type: integer, minimum: 1, default: 5, description: "moving-average window for peak strength, records"}
+      residual_strain_window: {type: number, exclusiveMinimum: 0, default: 0.02, description: "residual strength over the last part of the curve"}
+  figures:
+    description: options of the figure rules (no simulation depends on them)
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      dpi: {type: integer, minimum: 50, default: 150}
   calibration:
     type: object
     default: {}

@@ -125,8 +125,9 @@ def _compact(sim, top, box, spec):
 
     Clumps interlock even without friction, so the compaction stress starts at
     ``compaction_stress_kpa`` and doubles whenever the plate advances by less than a tenth of
-    ``compaction_velocity`` (as tamping would push harder); unloading before friction is raised keeps that stress from
-    being locked into the specimen. Returns the largest compaction stress used (Pa).
+    ``compaction_velocity`` (as tamping would push harder); unloading before friction is
+    raised keeps that stress from being locked into the specimen. Returns the largest
+    compaction stress used (Pa).
     """
     area = box.length * box.width
     stress = 1e3 * spec["compaction_stress_kpa"]

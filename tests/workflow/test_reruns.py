@@ -1,0 +1,133 @@
+"""The workflow reruns exactly what a change touches (real run of config/small.yaml).
+
+A copy of the small config is run once in a temporary working directory; each test then asks
+Snakemake (dry run) what a change would rerun, or really reruns a little.
+"""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
+SIMULATIONS = {"specimen", "calibration_run", "campaign_run"}
+
+
+def snakemake(workdir, *args, env=None, check=True):
+    command = [*SNAKEMAKE, "--directory", str(workdir), "--cores", "2", *args]
+    result = subprocess.run(command, capture_output=True, text=True, env=env)
+    if check and result.returncode != 0:
+        raise AssertionError(f"snakemake failed:\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+def planned_jobs(workdir, *args):
+    """{rule: count} of a dry run."""
+    out = snakemake(workdir, "-n", "--quiet", "rules", *args).stdout
+    jobs = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] not in ("total", "job"):
+            jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def write_config(workdir, change=None):
+    config = yaml.safe_load((ROOT / "config" / "small.yaml").read_text())
+    if change:
+        change(config)
+    (workdir / "config").mkdir(exist_ok=True)
+    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("campaign")
+    write_config(workdir)
+    snakemake(workdir)
+    return workdir
+
+
+@pytest.fixture()
+def workdir(finished, tmp_path):
+    """A private copy of the finished campaign (tests may change and rerun it)."""
+    copy = tmp_path / "copy"
+    shutil.copytree(finished, copy, symlinks=True)
+    write_config(copy)
+    return copy
+
+
+def test_a_finished_campaign_has_nothing_left_to_do(workdir):
+    assert planned_jobs(workdir) == {}
+
+
+def test_changing_an_analysis_or_figure_option_reruns_no_simulation(workdir):
+    def change(config):
+        config["analysis"] = {"smoothing_records": 9}
+        config["figures"] = {"dpi": 300}
+
+    write_config(workdir, change)
+    assert SIMULATIONS.isdisjoint(planned_jobs(workdir))
+
+
+def test_changing_gradation_b_reruns_only_b_and_the_aggregation(workdir):
+    def change(config):
+        config["gradations"]["B"]["d_max"] = 0.027
+
+    write_config(workdir, change)
+    jobs = planned_jobs(workdir)
+    assert jobs == {"specimen": 1, "campaign_run": 2, "aggregate_campaign": 1, "all": 1}
+    out = snakemake(workdir, "-n").stdout
+    assert "results/specimens/B/seed1.nc" in out and "results/specimens/A/seed1.nc" not in out
+
+
+def test_deleting_one_run_reruns_only_that_run_and_what_follows(workdir):
+    (workdir / "results/runs/campaign/A/25kPa/seed1.nc").unlink()
+    assert planned_jobs(workdir) == {"campaign_run": 1, "aggregate_campaign": 1, "all": 1}
+
+
+def test_keep_going_one_failing_run_keeps_the_others(workdir):
+    for sigma in (25, 50):
+        (workdir / f"results/runs/campaign/B/{sigma}kPa/seed1.nc").unlink()
+    kept = workdir / "results/runs/campaign/A/50kPa/seed1.nc"
+    before = kept.stat().st_mtime
+    env = {**os.environ, "ROCKSHEAR_INJECT_FAILURE": "campaign/B/25kPa"}
+    result = snakemake(workdir, "--keep-going", env=env, check=False)
+    assert result.returncode != 0
+    assert not (workdir / "results/runs/campaign/B/25kPa/seed1.nc").exists()
+    assert (workdir / "results/runs/campaign/B/50kPa/seed1.nc").exists()  # the other ran
+    assert kept.stat().st_mtime == before  # finished results are untouched
+    assert "injected failure" in (workdir / "logs/campaign/B/25kPa/seed1.log").read_text()
+    # the next invocation reruns only the failed run and the aggregation
+    assert planned_jobs(workdir) == {"campaign_run": 1, "aggregate_campaign": 1, "all": 1}
+
+
+def test_a_killed_run_resumes_from_its_checkpoint(workdir):
+    def change(config):
+        config["test"]["checkpoint_minutes"] = 1e-9  # checkpoint at every servo interval
+        config["test"]["max_shear_strain"] = 0.1
+
+    write_config(workdir, change)
+    target = "results/runs/campaign/A/50kPa/seed1.nc"
+    checkpoint = workdir / (target + ".checkpoint.npz")
+    command = [*SNAKEMAKE, "--directory", str(workdir), "--cores", "1", target]
+    process = subprocess.Popen(
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    os.killpg(process.pid, signal.SIGTERM)  # as a scheduler or Ctrl-C would
+    process.wait(timeout=60)
+    assert checkpoint.exists() and not (workdir / target).exists()
+    snakemake(workdir, target)
+    assert (workdir / target).exists() and not checkpoint.exists()
+    assert "resumed from" in (workdir / "logs/campaign/A/50kPa/seed1.log").read_text()
