@@ -9,8 +9,8 @@
    less than ``settle_creep`` x d_min per 0.05 s (a frictionless deposit creeps for a long
    time without gaining density that the plate would not give it anyway).
 4. Compaction: a stress-controlled top plate presses the deposit (still frictionless) down
-   to the box height (the target density), pushing harder while it stalls, then unloads to
-   ``holding_stress_kpa``; if the deposit is already lower, nothing is pressed and the
+   to the box height (the target density), pushing harder while it advances slowly, then
+   backs off to ``holding_stress_kpa``; if the deposit is already lower, nothing is pressed and the
    higher density is recorded.
 5. Friction is raised to the particle value and the specimen settles under the plate, which
    is then held in place.
@@ -102,19 +102,19 @@ def _settle(sim, ratio, max_time, chunk=1000):
     return current
 
 
-def _hold_plate_stress(sim, top, area, stress, max_time, max_velocity, interval_steps=10):
-    """Servo the top plate to ``stress`` (Pa) until it is within 10 % (and 1 kPa) of it and
-    the unbalanced-force ratio is below 1e-2, or ``max_time`` s; returns the plate stress."""
+def _unload_plate(sim, top, area, stress, max_velocity, interval_steps=10):
+    """Back the top plate off until its stress is down to ``stress`` (Pa), then hold it there.
+
+    Unloading releases the elastic part of the compaction (fast); waiting for the deposit to
+    come to rest would not end, as a frictionless deposit keeps creeping under any load."""
     interval = interval_steps * sim.dt
-    stop = sim.time + max_time
-    while sim.time < stop:
-        for _ in range(20):
-            error = float(sim.walls.force[top, 2]) / area - stress
-            v = servo_velocity(sim, top, area, error, interval, 0.3, max_velocity)
-            sim.set_wall_velocity(top, (0.0, 0.0, v))
-            sim.run(interval_steps)
-        if abs(error) < max(0.1 * stress, 1e3) and unbalanced_force_ratio(sim) < 1e-2:
+    for _ in range(int(0.05 / interval)):  # at most 0.05 s
+        error = float(sim.walls.force[top, 2]) / area - stress
+        if error <= 0.0:
             break
+        v = servo_velocity(sim, top, area, error, interval, 0.3, max_velocity)
+        sim.set_wall_velocity(top, (0.0, 0.0, v))
+        sim.run(interval_steps)
     sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
     return float(sim.walls.force[top, 2]) / area
 
@@ -124,7 +124,7 @@ def _compact(sim, top, box, spec):
     then unload it to the holding stress.
 
     Clumps interlock even without friction, so the compaction stress starts at
-    ``compaction_stress_kpa`` and doubles whenever the plate advances by less than a tenth of
+    ``compaction_stress_kpa`` and doubles whenever the plate advances by less than a fifth of
     ``compaction_velocity`` (as tamping would push harder); unloading before friction is
     raised keeps that stress from being locked into the specimen. Returns the largest
     compaction stress used (Pa).
@@ -145,10 +145,10 @@ def _compact(sim, top, box, spec):
             sim.run(interval_steps)
             if sim.walls.centre[top, 2] <= box.height:
                 break
-        if before - float(sim.walls.centre[top, 2]) < 0.1 * v_max * window_time:
+        if before - float(sim.walls.centre[top, 2]) < 0.2 * v_max * window_time:
             stress *= 2.0  # too slow (a slow creep of the damped deposit): push harder
     sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
-    _hold_plate_stress(sim, top, area, 1e3 * spec["holding_stress_kpa"], spec["max_time"], v_max)
+    _unload_plate(sim, top, area, 1e3 * spec["holding_stress_kpa"], v_max)
     return stress
 
 
