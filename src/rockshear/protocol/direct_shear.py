@@ -174,19 +174,19 @@ class DirectShearTest:
         t = self.test
         interval = t["servo_interval_steps"] * self.sim.dt
         error = self.measured_normal_stress() - self.normal_stress
-        stiffness = M.wall_contact_stiffness(self.sim, self.top)
         v_max = t["servo_max_velocity"]
-        if stiffness == 0.0:
-            velocity = -v_max  # not touching: come down
-        else:
-            gain = t["servo_gain"] * self.area() / (stiffness * interval)
-            integral = self.state["servo_integral"]
-            if integrate:
-                integral += error * interval
-            velocity = gain * (error + integral / t["servo_integral_time"])
-            if abs(velocity) < v_max and integrate:
-                self.state["servo_integral"] = integral  # no wind-up while saturated
-            velocity = max(-v_max, min(v_max, velocity))
+        integral = self.state["servo_integral"] + (error * interval if integrate else 0.0)
+        velocity = M.servo_velocity(
+            self.sim,
+            self.top,
+            self.area(),
+            error + integral / t["servo_integral_time"],
+            interval,
+            t["servo_gain"],
+            v_max,
+        )
+        if integrate and abs(velocity) < v_max:
+            self.state["servo_integral"] = integral  # no wind-up while saturated
         self.state["servo_velocity"] = velocity
         v = self.sim.walls.velocity[self.top]
         self.sim.set_wall_velocity(self.top, (v[0], v[1], velocity))
