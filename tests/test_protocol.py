@@ -160,11 +160,13 @@ def test_shear_stress_and_strain_follow_eqs_3_and_4_from_wall_forces(specimen_fi
             pass
 
     test.consolidate(Quiet())
-    test.sim.run(2000)  # shear a little (the walls move at the shear velocity)
+    test.sim.run(2000)  # shear a little (at the first velocity of the start-up ramp)
     walls = test.sim.walls
     delta = walls.centre[test.walls["upper_front"], 1] - test.state["shear_start_y"]
     elapsed = test.sim.time - test.state["shear_start_time"]
-    assert delta == pytest.approx(0.05 * elapsed, rel=1e-9)  # delta = v t
+    velocity = walls.velocity[test.walls["upper_front"], 1]
+    assert 0.0 < velocity <= 0.05
+    assert delta == pytest.approx(velocity * elapsed, rel=1e-9)  # delta = v t
     L, B = 0.10, 0.10
     upper = ["upper_front", "upper_back", "upper_left", "upper_right", "upper_wing"]
     tau = -sum(walls.force[test.walls[n], 1] for n in upper) / (L * (B - delta))

@@ -251,15 +251,24 @@ class DirectShearTest:
         bands = self.test["layer_count"]
         self.layer = np.clip((z / s["shear_start_z"] * bands).astype(np.int64), 0, bands - 1)
         self.reference_position = self.sim.bodies.position.copy()
-        for w in self.moving:
-            v = self.sim.walls.velocity[w]
-            self.sim.set_wall_velocity(w, (v[0], self.test["shear_velocity"], v[2]))
+        self._drive_upper_box()
         self.sim.reset_energy()
         if self.inertial_number > QUASI_STATIC_LIMIT:
             self.state["warnings"].append(
                 f"inertial number {self.inertial_number:.2g} > {QUASI_STATIC_LIMIT:g}: shearing "
                 "is not quasi-static at this velocity"
             )
+
+    def _drive_upper_box(self):
+        """The upper box's velocity: ramped up linearly over the first ``shear_ramp_strain``
+        of travel (a box started at full speed knocks the specimen: a spurious early peak)."""
+        v = self.test["shear_velocity"]
+        ramp_time = 2.0 * self.test["shear_ramp_strain"] * self.box.width / v
+        elapsed = self.sim.time - self.state["shear_start_time"]
+        velocity = v * min(1.0, (elapsed + self.sim.dt) / ramp_time) if ramp_time > 0 else v
+        for w in self.moving:
+            current = self.sim.walls.velocity[w]
+            self.sim.set_wall_velocity(w, (current[0], velocity, current[2]))
 
     def shear(self, progress, checkpoint=None):
         """Shear to the maximum strain, recording and taking snapshots on the way."""
@@ -284,6 +293,7 @@ class DirectShearTest:
             progress.update("shearing", delta / self.box.width, t["max_shear_strain"])
             if checkpoint is not None:
                 checkpoint(self)
+            self._drive_upper_box()
             self._servo(integrate=True)
             self.sim.run(self._chunk())
         s["phase"] = "done"
