@@ -21,7 +21,7 @@ test:
   normal_stresses_kpa: [50, 100, 150, 200]
   max_shear_strain: 0.15   # 45 mm
   snapshot_strains: [0.0, 0.015, 0.02, 0.055, 0.06, 0.11]
-  shear_velocity: 0.05     # m/s (the laboratory sheared at 2 mm/min)
+  shear_velocity: 0.025    # m/s, from the rate study (the laboratory sheared at 2 mm/min)
 calibration:
   gradation: C
   stiffnesses: [1.0e+7, 5.0e+7, 1.0e+8, 5.0e+8, 1.0e+9]

@@ -113,7 +113,7 @@ properties:
         type: array
         items: {type: number, minimum: 0}
         default: [0.0, 0.015, 0.02, 0.055, 0.06, 0.11]
-      shear_velocity: {type: number, exclusiveMinimum: 0, default: 0.05, description: "m/s"}
+      shear_velocity: {type: number, exclusiveMinimum: 0, default: 0.025, description: "m/s (chosen by the rate study: halving it changes the peak by 2.5 %)"}
       shear_ramp_strain: {type: number, minimum: 0, default: 0.002, description: "the box speeds up linearly over this much shear strain"}
       output_interval_strain: {type: number, exclusiveMinimum: 0, default: 0.001}
       layer_count: {type: integer, minimum: 1, default: 6}
