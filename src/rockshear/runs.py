@@ -28,10 +28,9 @@ class Progress:
         self.steps_at_start = None
 
     def say(self, message):
-        end = "\n"
-        if self.tty:
-            self.stream.write("\r\033[K")
-        self.stream.write(f"{self.label}: {message}{end}")
+        """A line of its own (over the status line in a terminal)."""
+        prefix = "\r\033[K" if self.tty else ""
+        self.stream.write(f"{prefix}{self.label}: {message}\n")
         self.stream.flush()
 
     def update(self, phase, a, b, sim=None):

@@ -116,17 +116,17 @@ def _dashpot_work(contacts, k, normal_velocity, dt):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def moment_about_centroid(bodies, b, cx, cy, cz, fx, fy, fz):
+    """Moment about body b's centroid of the force (fx, fy, fz) acting at (cx, cy, cz)."""
+    p = bodies.position
+    return cross(cx - p[b, 0], cy - p[b, 1], cz - p[b, 2], fx, fy, fz)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
     """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
     pairs.slot_force[slot, 0], pairs.slot_force[slot, 1], pairs.slot_force[slot, 2] = fx, fy, fz
-    tx, ty, tz = cross(
-        cx - bodies.position[b, 0],
-        cy - bodies.position[b, 1],
-        cz - bodies.position[b, 2],
-        fx,
-        fy,
-        fz,
-    )
+    tx, ty, tz = moment_about_centroid(bodies, b, cx, cy, cz, fx, fy, fz)
     pairs.slot_torque[slot, 0], pairs.slot_torque[slot, 1], pairs.slot_torque[slot, 2] = tx, ty, tz
 
 
@@ -302,14 +302,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
         contacts.force[k, 0], contacts.force[k, 1], contacts.force[k, 2] = gx, gy, gz
         contacts.point[k, 0], contacts.point[k, 1], contacts.point[k, 2] = cx, cy, cz
-        tx, ty, tz = cross(
-            cx - bodies.position[b, 0],
-            cy - bodies.position[b, 1],
-            cz - bodies.position[b, 2],
-            gx,
-            gy,
-            gz,
-        )
+        tx, ty, tz = moment_about_centroid(bodies, b, cx, cy, cz, gx, gy, gz)
         contacts.torque[k, 0], contacts.torque[k, 1], contacts.torque[k, 2] = tx, ty, tz
         # the wall feels the reaction; its work on the particles is F . v_wall dt
         walls.force[w, 0] -= gx
