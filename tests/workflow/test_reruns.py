@@ -112,7 +112,7 @@ def test_keep_going_one_failing_run_keeps_the_others(workdir):
 def test_a_killed_run_resumes_from_its_checkpoint(workdir):
     def change(config):
         config["test"]["checkpoint_minutes"] = 1e-9  # checkpoint at every servo interval
-        config["test"]["max_shear_strain"] = 0.1
+        config["test"]["max_shear_strain"] = 0.12  # the longest the wings allow
 
     write_config(workdir, change)
     target = "results/runs/campaign/A/50kPa/seed1.nc"
@@ -124,7 +124,7 @@ def test_a_killed_run_resumes_from_its_checkpoint(workdir):
     deadline = time.monotonic() + 120
     while not checkpoint.exists() and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.05)
-    time.sleep(0.5)
+    time.sleep(0.2)  # a few more checkpoints, well before the end of the run
     os.killpg(process.pid, signal.SIGTERM)  # as a scheduler or Ctrl-C would
     process.wait(timeout=60)
     assert checkpoint.exists() and not (workdir / target).exists()
