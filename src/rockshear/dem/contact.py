@@ -47,15 +47,13 @@ def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
     Projection keeps the magnitude (the force turns with the contact, it is not lost), then a
     small rotation by ``twist`` = (mean spin . n) dt about n follows the bodies' twist.
     """
-    magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
-    if magnitude == 0.0:
-        return 0.0, 0.0, 0.0
+    magnitude_sq = fx * fx + fy * fy + fz * fz
     fn = dot(fx, fy, fz, nx, ny, nz)
     px, py, pz = fx - fn * nx, fy - fn * ny, fz - fn * nz
-    projected = math.sqrt(px * px + py * py + pz * pz)
-    if projected == 0.0:
+    projected_sq = px * px + py * py + pz * pz
+    if projected_sq == 0.0:  # no stored force (or one along n): nothing to turn
         return 0.0, 0.0, 0.0
-    scale = magnitude / projected
+    scale = math.sqrt(magnitude_sq / projected_sq)  # one root: |F| / |projection|
     px, py, pz = px * scale, py * scale, pz * scale
     tx, ty, tz = cross(nx, ny, nz, px, py, pz)
     return px + twist * tx, py + twist * ty, pz + twist * tz
@@ -72,10 +70,10 @@ def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
     tx = fx - shear_stiffness * vx * dt
     ty = fy - shear_stiffness * vy * dt
     tz = fz - shear_stiffness * vz * dt
-    trial = math.sqrt(tx * tx + ty * ty + tz * tz)
-    if trial <= limit:
+    trial_sq = tx * tx + ty * ty + tz * tz
+    if trial_sq <= limit * limit:  # sticking, the usual case: no square root
         return tx, ty, tz, 0.0
-    scale = limit / trial
+    scale = limit / math.sqrt(trial_sq)
     sx, sy, sz = tx * scale, ty * scale, tz * scale
     # slip displacement (Fs_capped - Fs_trial)/Ks worked against the mean force of the step
     dissipated = (
