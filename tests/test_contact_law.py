@@ -25,6 +25,7 @@ from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import matrix_from_quaternion
 from rockshear.templates import default_templates
+from scenes import add_closed_box
 
 RHO = 2650.0  # kg/m^3, rock
 RADIUS = 0.01  # m
@@ -283,15 +284,7 @@ def closed_box_of_spheres(seed=7, n_side=3, n_layers=3):
     rng = np.random.default_rng(seed)
     half = 0.025
     scene = Scene((-0.04, -0.04, -0.04), (0.04, 0.04, 0.04))
-    for centre, normal, axis in [
-        ((0, 0, -half), (0, 0, 1), (1, 0, 0)),
-        ((0, 0, half), (0, 0, -1), (1, 0, 0)),
-        ((-half, 0, 0), (1, 0, 0), (0, 1, 0)),
-        ((half, 0, 0), (-1, 0, 0), (0, 1, 0)),
-        ((0, -half, 0), (0, 1, 0), (0, 0, 1)),
-        ((0, half, 0), (0, -1, 0), (0, 0, 1)),
-    ]:
-        scene.add_wall(centre, normal, axis, half, half, friction=0.4)
+    add_closed_box(scene, half, friction=0.4)
     spacing = 2 * half / n_side
     for i in range(n_side):
         for j in range(n_side):

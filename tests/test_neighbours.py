@@ -20,6 +20,7 @@ from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import random_rotation
 from rockshear.templates import default_templates
+from scenes import add_closed_box
 
 RHO = 2650.0
 TEMPLATES = {t.name: t for t in default_templates()}
@@ -106,18 +107,6 @@ def active_wall_pairs(sim):
 # --- random scenes ----------------------------------------------------------------------------
 
 
-def add_box(scene, half, friction=0.3, kn=1e9):
-    for centre, normal, axis in [
-        ((0, 0, -half), (0, 0, 1), (1, 0, 0)),
-        ((0, 0, half), (0, 0, -1), (1, 0, 0)),
-        ((-half, 0, 0), (1, 0, 0), (0, 1, 0)),
-        ((half, 0, 0), (-1, 0, 0), (0, 1, 0)),
-        ((0, -half, 0), (0, 1, 0), (0, 0, 1)),
-        ((0, half, 0), (0, -1, 0), (0, 0, 1)),
-    ]:
-        scene.add_wall(centre, normal, axis, half, half, friction=friction, normal_stiffness=kn)
-
-
 def random_scene(seed, n_spheres, n_clumps, r_min, r_ratio, speed, max_overlap=0.3, kn=1e8):
     """Spheres and clumps at random in a closed box, placed by rejection so that no two
     bodies overlap by more than ``max_overlap`` of the smaller radius (the guard stops at
@@ -126,7 +115,7 @@ def random_scene(seed, n_spheres, n_clumps, r_min, r_ratio, speed, max_overlap=0
     rng = np.random.default_rng(seed)
     half = BOX / 2
     scene = Scene((-half - 0.01,) * 3, (half + 0.01,) * 3)
-    add_box(scene, half, kn=10 * kn)
+    add_closed_box(scene, half, kn=10 * kn)
     for template in TEMPLATES.values():
         scene.add_template(template)
     names = list(TEMPLATES)
@@ -261,7 +250,7 @@ def test_lists_that_outgrow_their_capacity_are_grown_and_stay_exact():
     rng = np.random.default_rng(5)
     half = 0.02
     scene = Scene((-0.03,) * 3, (0.03,) * 3)
-    add_box(scene, half)
+    add_closed_box(scene, half)
     grid = np.linspace(-half + 0.004, half - 0.004, 4)
     slots = [(x, y, z) for x in grid for y in grid for z in grid]
     for k in rng.permutation(len(slots))[:60]:
@@ -328,7 +317,7 @@ def sheared_packing():
     rng = np.random.default_rng(8)
     half = 0.025
     scene = Scene((-0.04,) * 3, (0.04,) * 3)
-    add_box(scene, half, friction=0.5)
+    add_closed_box(scene, half, friction=0.5)
     spacing = 2 * half / 3
     for i in range(3):
         for j in range(3):

@@ -24,6 +24,21 @@ from numba import njit
 from .vector import quaternion_rate, rotate_to_body, rotate_to_world
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _add_loads(loads, forces, torques, start, stop):
+    """loads + the forces and torques of rows start:stop. Open contacts hold zero rows:
+    summing them beats an unpredictable branch."""
+    fx, fy, fz, tx, ty, tz = loads
+    for k in range(start, stop):
+        fx += forces[k, 0]
+        fy += forces[k, 1]
+        fz += forces[k, 2]
+        tx += torques[k, 0]
+        ty += torques[k, 1]
+        tz += torques[k, 2]
+    return fx, fy, fz, tx, ty, tz
+
+
 @njit(cache=True, error_model="numpy")
 def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     """Gather contact forces and torques onto bodies in a fixed order (no racing scatter).
@@ -40,23 +55,11 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     )
     for b in range(bodies.mass.shape[0]):
         m = bodies.mass[b]
-        fx, fy, fz = m * gravity[0], m * gravity[1], m * gravity[2]
-        tx = ty = tz = 0.0
-        # open contacts hold zero slots: summing them beats an unpredictable branch
-        for k in range(slot_start[first_sphere[b]], slot_start[first_sphere[b + 1]]):
-            fx += slot_force[k, 0]
-            fy += slot_force[k, 1]
-            fz += slot_force[k, 2]
-            tx += slot_torque[k, 0]
-            ty += slot_torque[k, 1]
-            tz += slot_torque[k, 2]
-        for k in range(wall_start[first_sphere[b]], wall_start[first_sphere[b + 1]]):
-            fx += wall_force[k, 0]
-            fy += wall_force[k, 1]
-            fz += wall_force[k, 2]
-            tx += wall_torque[k, 0]
-            ty += wall_torque[k, 1]
-            tz += wall_torque[k, 2]
+        f = (m * gravity[0], m * gravity[1], m * gravity[2], 0.0, 0.0, 0.0)
+        s0, s1 = first_sphere[b], first_sphere[b + 1]
+        f = _add_loads(f, slot_force, slot_torque, slot_start[s0], slot_start[s1])
+        f = _add_loads(f, wall_force, wall_torque, wall_start[s0], wall_start[s1])
+        fx, fy, fz, tx, ty, tz = f
         bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2] = fx, fy, fz
         bodies.torque[b, 0], bodies.torque[b, 1], bodies.torque[b, 2] = tx, ty, tz
 
