@@ -180,6 +180,14 @@ def run_dataset(test, specimen_path, config_slice):
         ("body",), test.specimen.parent_diameter, "m", "diameter of the parent sphere"
     )
     data["template"] = variable(("body",), test.specimen.template, "1", "clump template index")
+    # the member spheres in each clump's principal frame: with the snapshots' positions and
+    # quaternions they place every sphere (figures, VTK) without the engine
+    spheres = test.sim.spheres
+    data["sphere_body"] = variable(("sphere",), spheres.body, "1", "clump of each member sphere")
+    data["sphere_offset"] = variable(
+        ("sphere", "xyz"), spheres.offset, "m", "member sphere centre in the clump principal frame"
+    )
+    data["sphere_radius"] = variable(("sphere",), spheres.radius, "m", "member sphere radius")
     coords = {
         "xyz": ("xyz", list(XYZ)),
         "quaternion": ("quaternion", list(QUATERNION)),
