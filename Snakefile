@@ -1,5 +1,6 @@
 # rockshear: the numerical direct-shear campaign of the study as one DAG.
-# `snakemake --cores 2` runs it all; partial targets: specimens, calibrate, campaign.
+# `snakemake --cores 2` runs it all; partial targets: specimens, calibrate, campaign,
+# analysis, figures, vtk. `snakemake --report results/report.html` collects the results.
 from snakemake.utils import min_version
 
 min_version("8.0")
@@ -8,11 +9,17 @@ min_version("8.0")
 configfile: "config/config.yaml"
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/specimen.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/shear.smk"
 include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/analysis.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/vtk.smk"
 
 
 # the run files are listed too, so that a deleted run is made again (Snakemake would
@@ -24,3 +31,6 @@ rule all:
         CALIBRATION_DATASET,
         campaign_runs(),
         calibration_runs(),
+        ANALYSIS_OUTPUTS,
+        rules.figures.input,
+        vtk_folders(),

@@ -10,19 +10,21 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-SERIES = (
-    "shear_stress",
-    "normal_stress",
-    "vertical_displacement",
-    "axial_strain",
-    "coordination_number",
-    "unbalanced_force_ratio",
-    "servo_error",
-    "friction_dissipation",
-    "damping_dissipation",
-    "boundary_work",
-    "energy_balance_error",
-)
+# run-file name -> dataset name (the measured normal stress must not clash with the
+# normal_stress coordinate, the target)
+SERIES = {
+    "shear_stress": "shear_stress",
+    "normal_stress": "measured_normal_stress",
+    "vertical_displacement": "vertical_displacement",
+    "axial_strain": "axial_strain",
+    "coordination_number": "coordination_number",
+    "unbalanced_force_ratio": "unbalanced_force_ratio",
+    "servo_error": "servo_error",
+    "friction_dissipation": "friction_dissipation",
+    "damping_dissipation": "damping_dissipation",
+    "boundary_work": "boundary_work",
+    "energy_balance_error": "energy_balance_error",
+}
 
 SCALARS = {
     "peak_shear_stress": ("Pa", "largest recorded shear stress"),
@@ -71,7 +73,7 @@ def gather(runs, dims, grid):
     """
     coords = {d: sorted({labels[d] for labels, _ in runs}) for d in dims}
     shape = tuple(len(coords[d]) for d in dims)
-    series = {name: np.full((*shape, len(grid)), np.nan) for name in SERIES}
+    series = {name: np.full((*shape, len(grid)), np.nan) for name in SERIES.values()}
     scalars = {name: np.full(shape, np.nan) for name in SCALARS}
     files = np.full(shape, "", dtype=object)
     units, long_names = {}, {}
@@ -79,10 +81,10 @@ def gather(runs, dims, grid):
         index = tuple(coords[d].index(labels[d]) for d in dims)
         with xr.open_dataset(path) as ds:
             strain = ds["shear_strain"].values
-            for name in SERIES:
-                series[name][index] = np.interp(grid, strain, ds[name].values, right=np.nan)
-                units[name] = ds[name].attrs["units"]
-                long_names[name] = ds[name].attrs["long_name"]
+            for source, name in SERIES.items():
+                series[name][index] = np.interp(grid, strain, ds[source].values, right=np.nan)
+                units[name] = ds[source].attrs["units"]
+                long_names[name] = ds[source].attrs["long_name"]
             for name, value in run_scalars(ds).items():
                 scalars[name][index] = value
         files[index] = str(Path(path))

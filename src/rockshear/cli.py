@@ -3,6 +3,7 @@
 rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
 rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
 rockshear bench [--particles clumps|spheres] [--steps N] [--json]
+rockshear export-vtk RUN.nc [-o OUT_DIR]
 """
 
 import argparse
@@ -57,6 +58,9 @@ def build_parser():
     bench.add_argument(
         "--parents", type=_positive_int, default=700, help="number of particles (default 700)"
     )
+    export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
+    export.add_argument("run", help="run netCDF file")
+    export.add_argument("-o", "--output", help="output folder (default: RUN_vtk next to RUN)")
     return parser
 
 
@@ -65,6 +69,16 @@ def _run(args):
         from .bench import main as bench_main
 
         bench_main(args.particles, args.steps, args.json, args.parents)
+        return 0
+    if args.command == "export-vtk":
+        from pathlib import Path
+
+        from .vtk import export_vtk
+
+        run = Path(args.run)
+        out_dir = Path(args.output or run.with_name(f"{run.stem}_vtk"))
+        written = export_vtk(run, out_dir)
+        print(f"wrote {len(written)} files to {out_dir}")
         return 0
     from .config import load_config
 

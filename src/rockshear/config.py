@@ -85,6 +85,18 @@ def _check_consistency(config):
         for name in names:
             if name not in config["gradations"]:
                 raise ConfigError(f"config: {key}: unknown gradation {name!r}; allowed: {known}")
+    figures = config["figures"]
+    if figures["snapshot_gradation"] not in (None, *config["campaign"]["gradations"]):
+        raise ConfigError(
+            f"config: figures.snapshot_gradation: {figures['snapshot_gradation']!r} is not "
+            f"sheared in the campaign; allowed: {config['campaign']['gradations']} or null"
+        )
+    stresses = config["test"]["normal_stresses_kpa"]
+    if figures["snapshot_normal_stress_kpa"] not in (None, *stresses):
+        raise ConfigError(
+            f"config: figures.snapshot_normal_stress_kpa: {figures['snapshot_normal_stress_kpa']}"
+            f" is not a tested stress; allowed: {stresses} or null"
+        )
     box = config["specimen"]["box"]
     travel = config["test"]["max_shear_strain"] * box["width"]
     if travel > box["wing_length"]:

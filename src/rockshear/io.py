@@ -48,6 +48,36 @@ def write_atomically(dataset, path):
             tmp.unlink()
 
 
+def write_text_atomically(text, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_table(frame, path):
+    """A tidy table as CSV (floats with 6 significant digits), written atomically."""
+    write_text_atomically(frame.to_csv(index=False, float_format="%.6g"), path)
+
+
+def save_figure(figure, path, dpi=150):
+    """A matplotlib Figure to PNG or PDF (by the suffix), written atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        figure.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
 # --- specimens -------------------------------------------------------------------------------
 def specimen_dataset(specimen: Specimen, config_slice):
     members = specimen.template_members

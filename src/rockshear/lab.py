@@ -204,3 +204,14 @@ def load_reference(study_path, curves_path=None, smoothing_records=5, box_width=
     return LabReference(
         pd.DataFrame(envelopes), pd.DataFrame(rows), source, kind="measured", curves=curves
     )
+
+
+def reference_for(inputs, params):
+    """The reference of a rule: its inputs name the files, its params the analysis options."""
+    options = params["analysis"]
+    return load_reference(
+        inputs.study,
+        getattr(inputs, "curves", None),
+        smoothing_records=options["smoothing_records"],
+        box_width=params["box_width"],
+    )

@@ -133,6 +133,14 @@ properties:
     properties:
       smoothing_records: {type: integer, minimum: 1, default: 5, description: "moving-average window for peak strength, records"}
       residual_strain_window: {type: number, exclusiveMinimum: 0, default: 0.02, description: "residual strength over the last part of the curve"}
+      initial_slope_strain: {type: number, exclusiveMinimum: 0, default: 0.005, description: "initial slope of the stress-strain curve fitted up to this strain"}
+      lab_reference: {type: string, default: resources/lab/study_2014.yaml, description: "the study's fitted laboratory values"}
+      lab_curves:
+        description: "your laboratory curves (CSV, format in resources/lab/README.md); null: the study's fitted values"
+        oneOf: [{type: "null"}, {type: string}]
+        default: null
+      bootstrap_samples: {type: integer, minimum: 10, default: 1000, description: "resamples of the replicates for the envelope bands"}
+      bootstrap_seed: {type: integer, minimum: 0, default: 0}
   figures:
     description: options of the figure rules (no simulation depends on them)
     type: object
@@ -140,6 +148,8 @@ properties:
     additionalProperties: false
     properties:
       dpi: {type: integer, minimum: 50, default: 150}
+      snapshot_gradation: {type: ["string", "null"], default: null, description: "run shown in figs 8, 13-15; null: the first campaign gradation"}
+      snapshot_normal_stress_kpa: {type: ["number", "null"], default: null, description: "null: the lowest normal stress"}
   calibration:
     type: object
     default: {}
@@ -150,6 +160,7 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: [1.0e7, 5.0e7, 1.0e8, 5.0e8, 1.0e9]
+      refine: {type: boolean, default: false, description: "interpolate the chosen stiffness between the two best sweep points (parabola in log k)"}
   campaign:
     type: object
     default: {}

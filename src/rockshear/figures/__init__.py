@@ -1,0 +1,1 @@
+"""Figure functions: datasets in, matplotlib Figures out (files are written at the edges)."""

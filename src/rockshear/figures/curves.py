@@ -1,0 +1,234 @@
+"""The study's curve figures (3, 4, 5, 6, 10, 11, 12) from the aggregated datasets.
+
+Gray levels, line styles and markers tell the series apart, so the figures survive
+grayscale print. Each function returns a Figure; the rule scripts write the files.
+"""
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..analysis import apparent_friction_angle, power_law, smoothed
+
+STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
+MARKERS = ["o", "s", "^", "D", "v", "P"]
+
+
+def gray(k, n):
+    """From black to a light gray that still prints."""
+    return str(round(0.65 * k / max(n - 1, 1), 3))
+
+
+def _panels(n, width=4.0, height=3.2, rows=1, sharey=True):
+    cols = int(np.ceil(n / rows))
+    fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols, sharey=sharey, squeeze=False).ravel())
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    return fig, axes[:n]
+
+
+def _mean_curve(ds, name, **where):
+    curve = ds[name].sel(**where)
+    return curve.mean("replicate") if "replicate" in curve.dims else curve
+
+
+def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
+    gradations = [str(g) for g in ds["gradation"].values]
+    fig, axes = _panels(len(gradations))
+    stresses = ds["normal_stress"].values
+    for ax, g in zip(axes, gradations, strict=True):
+        for k, sn in enumerate(stresses):
+            curve = smoothed(_mean_curve(ds, name, gradation=g, normal_stress=sn), smoothing)
+            ax.plot(
+                100 * curve["shear_strain"],
+                curve * scale,
+                color=gray(k, len(stresses)),
+                linestyle=STYLES[k % len(STYLES)],
+                label=f"{sn:g} kPa",
+            )
+        ax.set_title(f"gradation {g}")
+        ax.set_xlabel("shear strain (%)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(ylabel)
+    axes[-1].legend(title="normal stress", fontsize="small")
+    return fig, axes
+
+
+def fig03_stress_strain(campaign):
+    """Shear stress against shear strain, each gradation at each normal stress."""
+    fig, _ = _curves_by_stress(campaign, "shear_stress", 1e-3, "shear stress (kPa)")
+    return fig
+
+
+def fig06_vertical_displacement(campaign, reference):
+    """Vertical displacement against shear strain; the laboratory's quoted 200 kPa point."""
+    fig, axes = _curves_by_stress(
+        campaign, "vertical_displacement", 1e3, "vertical displacement (mm)"
+    )
+    lab = reference.dilation.set_index("gradation")
+    for ax, g in zip(axes, campaign["gradation"].values, strict=True):
+        ax.axhline(0.0, color="0.5", linewidth=0.6)
+        if str(g) in lab.index:
+            row = lab.loc[str(g)]
+            ax.plot(
+                100 * row["critical_shear_strain"],
+                -row["max_compression_mm"],
+                "kx",
+                markersize=8,
+                label=f"laboratory, {row['normal_stress_kpa']:g} kPa ({reference.kind})",
+            )
+    axes[-1].legend(fontsize="small")
+    return fig
+
+
+def fig10_normal_stress(campaign):
+    """The servo-controlled normal stress during shearing, against its target."""
+    fig, axes = _curves_by_stress(campaign, "measured_normal_stress", 1e-3, "normal stress (kPa)")
+    for ax in axes:
+        for k, sn in enumerate(campaign["normal_stress"].values):
+            ax.axhline(sn, color=gray(k, campaign.sizes["normal_stress"]), linewidth=0.5)
+    return fig
+
+
+def fig04_envelopes(strength, fits, bands, reference):
+    """Peak strength against normal stress: DEM points and fits, laboratory envelopes."""
+    fig = Figure(figsize=(5.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    gradations = sorted(strength["gradation"].unique())
+    grid = np.linspace(
+        0.8 * strength["normal_stress_kpa"].min(), strength["normal_stress_kpa"].max() * 1.05
+    )
+    dem = fits[fits["source"] == "DEM"].set_index("gradation")
+    lab = reference.envelopes.set_index("gradation")
+    for k, g in enumerate(gradations):
+        shade = gray(k, len(gradations))
+        runs = strength[strength["gradation"] == g]
+        if not bands.empty and g in set(bands["gradation"]):
+            band = bands[bands["gradation"] == g]
+            ax.fill_between(
+                band["normal_stress_kpa"],
+                band["lower_kpa"],
+                band["upper_kpa"],
+                color=shade,
+                alpha=0.2,
+            )
+        ax.plot(
+            runs["normal_stress_kpa"], runs["peak_kpa"], MARKERS[k], color=shade, label=f"DEM {g}"
+        )
+        a, b = dem.loc[g, ["a", "b"]]
+        ax.plot(grid, power_law(grid, a, b), "-", color=shade, label=f"fit {g}: {a:.3g} sn^{b:.3f}")
+        if g in lab.index:
+            la, lb = lab.loc[g, ["a", "b"]]
+            ax.plot(
+                grid,
+                power_law(grid, la, lb),
+                "--",
+                color=shade,
+                label=f"laboratory {g}: {la:.3g} sn^{lb:.3f}",
+            )
+    ax.set_xlabel("normal stress (kPa)")
+    ax.set_ylabel("peak shear strength (kPa)")
+    ax.set_title(f"strength envelopes (laboratory: {reference.kind})")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="x-small", ncol=1)
+    return fig
+
+
+def fig05_friction_angles(strength, fits, reference):
+    """Apparent friction angle atan(tau_f / sigma_n) with the trend the envelopes imply."""
+    fig = Figure(figsize=(5.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    gradations = sorted(strength["gradation"].unique())
+    grid = np.linspace(strength["normal_stress_kpa"].min(), strength["normal_stress_kpa"].max())
+    dem = fits[fits["source"] == "DEM"].set_index("gradation")
+    lab = reference.envelopes.set_index("gradation")
+    for k, g in enumerate(gradations):
+        shade = gray(k, len(gradations))
+        runs = strength[strength["gradation"] == g]
+        ax.plot(
+            runs["normal_stress_kpa"],
+            runs["apparent_friction_angle_deg"],
+            MARKERS[k],
+            color=shade,
+            label=f"DEM {g}",
+        )
+        a, b = dem.loc[g, ["a", "b"]]
+        ax.plot(grid, apparent_friction_angle(power_law(grid, a, b), grid), "-", color=shade)
+        if g in lab.index:
+            la, lb = lab.loc[g, ["a", "b"]]
+            ax.plot(
+                grid,
+                apparent_friction_angle(power_law(grid, la, lb), grid),
+                "--",
+                color=shade,
+                label=f"laboratory {g} (eq. 1)"
+                if reference.kind == "fitted"
+                else f"laboratory {g}",
+            )
+    ax.set_xlabel("normal stress (kPa)")
+    ax.set_ylabel("apparent friction angle (degree)")
+    ax.set_title("solid: DEM envelope trend, dashed: laboratory")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="x-small")
+    return fig
+
+
+def _lab_line(ax, reference, gradation, normal_stress, strains):
+    """The laboratory at one stress: its curve if the user gave one, else the eq. 1 peak."""
+    curves = reference.curves
+    if curves is not None and gradation in curves["gradation"].values:
+        if normal_stress in curves["normal_stress"].values:
+            curve = _mean_curve(
+                curves, "shear_stress", gradation=gradation, normal_stress=normal_stress
+            )
+            ax.plot(100 * curve["shear_strain"], curve / 1e3, "k--", label="laboratory curve")
+            return
+    if gradation in set(reference.envelopes["gradation"]):
+        peak = reference.peak_strength_kpa(gradation, normal_stress)
+        ax.axhline(peak, color="k", linestyle="--", linewidth=1.0, label="laboratory peak (eq. 1)")
+
+
+def fig11_stiffness_sweep(calibration, reference, gradation):
+    """Shear stress-strain curves for each swept stiffness, against the laboratory."""
+    stresses = calibration["normal_stress"].values
+    fig, axes = _panels(len(stresses), sharey=False)
+    stiffness = calibration["stiffness"].values
+    for ax, sn in zip(axes, stresses, strict=True):
+        for k, kn in enumerate(stiffness):
+            curve = _mean_curve(calibration, "shear_stress", stiffness=kn, normal_stress=sn)
+            ax.plot(
+                100 * curve["shear_strain"],
+                curve / 1e3,
+                color=gray(k, len(stiffness)),
+                linestyle=STYLES[k % len(STYLES)],
+                label=f"k = {kn:.0e} N/m",
+            )
+        _lab_line(ax, reference, gradation, sn, calibration["shear_strain"])
+        ax.set_title(f"gradation {gradation}, {sn:g} kPa")
+        ax.set_xlabel("shear strain (%)")
+        ax.set_ylabel("shear stress (kPa)")
+        ax.grid(alpha=0.3)
+    axes[-1].legend(fontsize="x-small")
+    return fig
+
+
+def fig12_dem_vs_lab(campaign, reference):
+    """DEM against the laboratory at each normal stress, one row per gradation."""
+    gradations = [str(g) for g in campaign["gradation"].values]
+    stresses = campaign["normal_stress"].values
+    fig, axes = _panels(
+        len(gradations) * len(stresses), width=3.2, height=2.6, rows=len(gradations), sharey=False
+    )
+    axes = axes.reshape(len(gradations), len(stresses))
+    for i, g in enumerate(gradations):
+        for j, sn in enumerate(stresses):
+            ax = axes[i, j]
+            curve = _mean_curve(campaign, "shear_stress", gradation=g, normal_stress=sn)
+            ax.plot(100 * curve["shear_strain"], curve / 1e3, "0.3", label="DEM")
+            _lab_line(ax, reference, g, sn, campaign["shear_strain"])
+            ax.set_title(f"{g}, {sn:g} kPa", fontsize="medium")
+            ax.set_xlabel("shear strain (%)")
+            ax.set_ylabel("shear stress (kPa)")
+            ax.grid(alpha=0.3)
+    axes[0, -1].legend(fontsize="x-small")
+    return fig

@@ -1,0 +1,81 @@
+"""The curve figures draw from synthetic datasets, with units on every axis."""
+
+import re
+
+import matplotlib
+import numpy as np
+import pytest
+import xarray as xr
+
+from rockshear import analysis
+from rockshear.figures import curves
+from rockshear.lab import read_study_reference
+from test_analysis import STRAIN, STUDY, softening_curve
+
+matplotlib.use("Agg")
+UNIT = re.compile(r"\(.+\)")
+
+
+@pytest.fixture(scope="module")
+def campaign():
+    gradations, stresses = ["A", "B"], [50.0, 100.0, 200.0]
+    shape = (2, 3, 2, len(STRAIN))
+    tau, dz, sigma = np.empty(shape), np.empty(shape), np.empty(shape)
+    for i in range(2):
+        for j, sn in enumerate(stresses):
+            for r in range(2):
+                peak = (5.0 + i) * sn**0.75 * 1e3 * (1 + 0.02 * r)
+                tau[i, j, r] = softening_curve(peak, 0.02, 0.8 * peak)(0, 0, 0, STRAIN)
+                dz[i, j, r] = 0.05 * STRAIN - 0.001 * np.sin(np.pi * np.minimum(STRAIN / 0.04, 1))
+                sigma[i, j, r] = sn * 1e3
+    dims = ("gradation", "normal_stress", "replicate", "shear_strain")
+    return xr.Dataset(
+        {
+            "shear_stress": (dims, tau),
+            "vertical_displacement": (dims, dz),
+            "measured_normal_stress": (dims, sigma),
+        },
+        coords={
+            "gradation": gradations,
+            "normal_stress": stresses,
+            "replicate": [1, 2],
+            "shear_strain": STRAIN,
+        },
+    )
+
+
+def assert_labelled(figure):
+    axes = [ax for ax in figure.axes if ax.get_visible()]
+    assert axes
+    for ax in axes:
+        assert UNIT.search(ax.get_xlabel()), ax.get_xlabel()
+    assert any(UNIT.search(ax.get_ylabel()) for ax in axes)
+    assert all(ax.lines or ax.collections for ax in axes)
+
+
+def test_curve_figures_draw_with_units(campaign, tmp_path):
+    reference = read_study_reference(STUDY)
+    strength = analysis.strength_table(campaign, 5, 0.02)
+    fits = analysis.envelope_fits(strength, reference)
+    bands = analysis.bootstrap_envelope(strength, samples=50)
+    assert not bands.empty  # two replicates: the band is drawn
+    calibration = campaign.isel(gradation=0, drop=True).expand_dims(stiffness=[1e7, 1e8])
+    figures = [
+        curves.fig03_stress_strain(campaign),
+        curves.fig04_envelopes(strength, fits, bands, reference),
+        curves.fig05_friction_angles(strength, fits, reference),
+        curves.fig06_vertical_displacement(campaign, reference),
+        curves.fig10_normal_stress(campaign),
+        curves.fig11_stiffness_sweep(calibration, reference, "C"),
+        curves.fig12_dem_vs_lab(campaign, reference),
+    ]
+    for k, figure in enumerate(figures):
+        assert_labelled(figure)
+        figure.savefig(tmp_path / f"{k}.png", dpi=50)
+    assert figures[1].axes[0].collections  # the bootstrap band
+
+
+def test_gray_levels_stay_printable():
+    levels = [float(curves.gray(k, 5)) for k in range(5)]
+    assert levels[0] == 0.0 and max(levels) <= 0.65
+    assert np.all(np.diff(levels) > 0)

@@ -1,0 +1,253 @@
+"""Member spheres, contacts and the box placed from a run file alone; the ParaView export and
+the particle figures built on them.
+
+One tiny run (the miniature apparatus of test_protocol) with four snapshots serves all tests.
+"""
+
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+import xarray as xr
+from matplotlib.figure import Figure
+
+from rockshear import geometry
+from rockshear.figures import particles
+from rockshear.runs import make_specimen, run_direct_shear
+from rockshear.vtk import export_vtk
+from test_protocol import NORMAL_STRESS_KPA, tiny_config
+
+SNAPSHOT_STRAINS = [0.0, 0.015, 0.02, 0.06]
+
+
+@pytest.fixture(scope="module")
+def specimen_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("specimen") / "T1.nc"
+    make_specimen(tiny_config(), "T", 1, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def run_path(specimen_path, tmp_path_factory):
+    path = tmp_path_factory.mktemp("run") / "T1_50kPa.nc"
+    config = tiny_config(snapshot_strains=SNAPSHOT_STRAINS)
+    run_direct_shear(config, specimen_path, NORMAL_STRESS_KPA, 1.0e6, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def run(run_path):
+    with xr.open_dataset(run_path) as ds:
+        return ds.load()
+
+
+@pytest.fixture(scope="module")
+def specimen(specimen_path):
+    with xr.open_dataset(specimen_path) as ds:
+        return ds.load()
+
+
+# --- geometry -------------------------------------------------------------------------------
+
+
+def test_rotate_quarter_turn_about_z_takes_x_to_y_and_y_to_minus_x():
+    q = [np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)]  # (w, x, y, z): 90 degrees about z
+    rotated = geometry.rotate(q, np.eye(3))
+    np.testing.assert_allclose(rotated, [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], atol=1e-15)
+    # quaternions broadcast against vectors: one per row
+    both = geometry.rotate([q, [1.0, 0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    np.testing.assert_allclose(both, [[0, 1, 0], [1, 0, 0]], atol=1e-15)
+
+
+def _contacts_lie_on_member_spheres(run, snapshot, centres):
+    """For every contact: is its point within a radius of a member sphere of body 1 (and of
+    body 2 for particle-particle contacts)?"""
+    contacts = geometry.contacts_at(run, snapshot)
+    point = contacts["contact_point"].values
+    radius, owner = run["sphere_radius"].values, run["sphere_body"].values
+    # contact points date from the last force evaluation, one step before the poses: allow
+    # a few steps of travel at the shear velocity (microns; a misplaced sphere is off by mm)
+    lag = 10.0 * run.attrs["shear_velocity"] * run.attrs["time_step"]  # m
+    reach = (1.0 + 1e-6) * radius + lag
+    ok = []
+    for name in ("contact_body1", "contact_body2"):
+        body = contacts[name].values
+        distance = np.linalg.norm(point[:, None] - centres[None], axis=2)
+        near = (distance <= reach[None]) & (owner[None] == body[:, None])
+        ok.append(near.any(axis=1) | (body < 0))  # wall partners have no spheres
+    return ok[0] & ok[1]
+
+
+def test_every_contact_point_lies_on_a_member_sphere_of_both_bodies(run):
+    for k in range(run.sizes["snapshot"]):
+        assert geometry.contacts_at(run, k).sizes["contact"] > 0
+        assert _contacts_lie_on_member_spheres(run, k, geometry.sphere_centres(run, k)).all()
+
+
+def test_conjugate_quaternions_misplace_the_spheres_off_their_contacts(run):
+    # the check above is sharp: rotating world -> principal instead fails it
+    k = run.sizes["snapshot"] - 1
+    conjugate = run.copy()
+    conjugate["body_quaternion"] = run["body_quaternion"] * np.array([1.0, -1.0, -1.0, -1.0])
+    placed = _contacts_lie_on_member_spheres(run, k, geometry.sphere_centres(conjugate, k))
+    assert placed.mean() < 0.5  # about a quarter survive: spheres near their clump centroid
+
+
+def test_contacts_of_all_snapshots_partition_the_contact_list(run):
+    counts = [geometry.contacts_at(run, k).sizes["contact"] for k in range(run.sizes["snapshot"])]
+    assert counts == list(run["snapshot_contact_count"].values)
+    assert sum(counts) == run.sizes["contact"]
+
+
+def test_member_spheres_stay_inside_the_side_walls_and_above_the_bottom(run):
+    box = geometry.box_dimensions(run)
+    for k in range(run.sizes["snapshot"]):
+        c, r = geometry.sphere_centres(run, k), run["sphere_radius"].values
+        overlap = 0.05 * r  # soft walls: small overlaps only
+        assert (c[:, 0] - r > -overlap).all() and (c[:, 0] + r < box["length"] + overlap).all()
+        assert (c[:, 2] - r > -overlap).all()
+
+
+def test_upper_box_and_top_plate_move_by_the_shear_displacement_lower_box_stays(run):
+    box = geometry.box_dimensions(run)
+    k = run.sizes["snapshot"] - 1
+    delta = float(run["snapshot_shear_strain"][k]) * box["width"]
+    before, after = geometry.box_outline(run, 0), geometry.box_outline(run, k)
+    for name in before:
+        shift = after[name][:, 1] - before[name][:, 1]
+        moving = name.startswith("upper") or name == "top_plate"
+        np.testing.assert_allclose(shift, delta if moving else 0.0, atol=1e-4 * box["width"])
+    assert after["lower_wing"][:, 2] == pytest.approx(0.5 * box["height"])  # the shear plane
+
+
+def test_box_geometry_missing_everywhere_is_a_clear_error(run):
+    lost = run.copy()
+    lost.attrs = {**run.attrs, "specimen_file": "/nowhere/T1.nc"}
+    lost.encoding = {}
+    with pytest.raises(ValueError, match="nowhere"):
+        geometry.box_dimensions(lost)
+
+
+# --- ParaView export ------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def vtk_dir(run_path, tmp_path_factory):
+    out = tmp_path_factory.mktemp("vtk")
+    return out, export_vtk(run_path, out)
+
+
+def _piece(path):
+    root = ET.parse(path).getroot()
+    assert root.get("type") == "PolyData"
+    piece = root.find("PolyData/Piece")
+    for array in root.iter("DataArray"):  # every array holds a whole number of tuples
+        assert len(array.text.split()) % int(array.get("NumberOfComponents")) == 0
+    return piece, {a.get("Name"): a for a in root.iter("DataArray")}
+
+
+def test_vtk_spheres_have_one_point_per_member_sphere_with_its_radius(run, vtk_dir):
+    out, _ = vtk_dir
+    for k in range(run.sizes["snapshot"]):
+        piece, arrays = _piece(out / f"spheres_{k:04d}.vtp")
+        n = run.sizes["sphere"]
+        assert int(piece.get("NumberOfPoints")) == n and int(piece.get("NumberOfVerts")) == n
+        radius = np.array(arrays["radius"].text.split(), float)
+        np.testing.assert_allclose(radius, run["sphere_radius"].values, rtol=1e-8)
+        points = np.array(arrays["Points"].text.split(), float).reshape(-1, 3)
+        np.testing.assert_allclose(points, geometry.sphere_centres(run, k), rtol=1e-8)
+        assert len(arrays["displacement"].text.split()) == 3 * n
+        assert {"body_id", "layer"} <= set(arrays)
+
+
+def test_vtk_force_lines_are_the_particle_particle_contacts(run, vtk_dir):
+    out, _ = vtk_dir
+    for k in range(run.sizes["snapshot"]):
+        piece, arrays = _piece(out / f"contacts_{k:04d}.vtp")
+        pairs = geometry.particle_contacts(geometry.contacts_at(run, k))
+        assert int(piece.get("NumberOfLines")) == pairs.sizes["contact"]
+        assert int(piece.get("NumberOfPoints")) == run.sizes["body"]
+        force = np.array(arrays["normal_force"].text.split(), float)
+        np.testing.assert_allclose(force, pairs["contact_normal_force"].values, rtol=1e-8)
+        assert len(arrays["force"].text.split()) == 3 * pairs.sizes["contact"]
+    piece, _ = _piece(out / "box_0000.vtp")
+    assert int(piece.get("NumberOfPolys")) == 12
+
+
+def test_pvd_collections_list_every_snapshot_at_its_shear_strain(run, vtk_dir):
+    out, written = vtk_dir
+    for kind in ("spheres", "contacts", "box"):
+        sets = ET.parse(out / f"{kind}.pvd").getroot().findall("Collection/DataSet")
+        assert [s.get("file") for s in sets] == [
+            f"{kind}_{k:04d}.vtp" for k in range(run.sizes["snapshot"])
+        ]
+        steps = [float(s.get("timestep")) for s in sets]
+        np.testing.assert_allclose(steps, run["snapshot_shear_strain"].values, rtol=1e-8)
+        assert all((out / s.get("file")).is_file() for s in sets)
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in written)  # no temps
+
+
+def test_cli_export_vtk_of_a_missing_run_names_the_file(tmp_path):
+    missing = tmp_path / "no_such_run.nc"
+    result = subprocess.run(
+        [sys.executable, "-m", "rockshear.cli", "export-vtk", str(missing)],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2
+    assert "no_such_run.nc" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_analysis_modules_do_not_import_the_engine():
+    code = (
+        "import sys; import rockshear.geometry, rockshear.vtk, rockshear.figures.particles; "
+        "print(sorted(m for m in sys.modules if m.startswith(('rockshear.dem', 'rockshear.pro"
+        "tocol', 'rockshear.runs', 'numba'))))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"
+
+
+# --- figures --------------------------------------------------------------------------------
+
+
+def _labelled_with_units(fig):
+    unit = re.compile(r"\(.+\)")
+    for ax in fig.axes:
+        labels = [ax.get_xlabel(), ax.get_ylabel()]
+        if hasattr(ax, "get_zlabel"):
+            labels.append(ax.get_zlabel())
+        assert all(unit.search(label) for label in labels), labels
+    return True
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda run, specimen: particles.fig07_clump_templates(specimen),
+        lambda run, specimen: particles.fig08_specimen_in_box(run),
+        lambda run, specimen: particles.fig13_post_shear_layers(run),
+        lambda run, specimen: particles.fig14_displacement_vectors(run),
+        lambda run, specimen: particles.fig15_force_chains(run),
+    ],
+    ids=["fig07", "fig08", "fig13", "fig14", "fig15"],
+)
+def test_figures_are_figures_with_axes_labelled_in_units(make, run, specimen):
+    fig = make(run, specimen)
+    assert isinstance(fig, Figure) and fig.axes
+    assert _labelled_with_units(fig)
+
+
+def test_displacement_panels_say_when_a_strain_was_not_snapshotted(run):
+    fig = particles.fig14_displacement_vectors(run, strains=(0.015, 0.11))
+    first, second = (ax.get_title() for ax in fig.axes)
+    assert "1.5 %" in first and "not in run" not in first
+    assert "not in run" in second and "6.0 %" in second

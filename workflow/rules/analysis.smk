@@ -1,0 +1,205 @@
+import os
+
+# Analysis: what the engineer reads, from the aggregated datasets (no simulation here).
+# Partial target: analysis.
+TABLES = "results/tables"
+
+
+def shipped_file(path):
+    """A path from the config: in the working directory, else shipped with the workflow."""
+    if os.path.isabs(path) or os.path.exists(path):
+        return path
+    return os.path.join(workflow.basedir, path)
+
+
+def lab_inputs(wildcards=None):
+    """The laboratory reference files: the study's values, and the user's curves if set."""
+    files = {"study": shipped_file(config["analysis"]["lab_reference"])}
+    if config["analysis"]["lab_curves"]:
+        files["curves"] = config["analysis"]["lab_curves"]
+    return files
+
+
+def analysis_params():
+    return {
+        "analysis": config["analysis"],
+        "box_width": config["specimen"]["box"]["width"],
+    }
+
+
+rule strength:
+    input:
+        CAMPAIGN_DATASET,
+    output:
+        report(
+            f"{TABLES}/strength.csv",
+            category="Tables",
+            caption="../report/strength.rst",
+        ),
+    log:
+        "logs/analysis/strength.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        analysis_params(),
+    script:
+        "../scripts/strength.py"
+
+
+rule envelopes:
+    input:
+        unpack(lab_inputs),
+        strength=f"{TABLES}/strength.csv",
+    output:
+        fits=report(
+            f"{TABLES}/envelope_fits.csv",
+            category="Tables",
+            caption="../report/envelope_fits.rst",
+        ),
+        bands=f"{TABLES}/envelope_bands.csv",
+    log:
+        "logs/analysis/envelopes.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        analysis_params(),
+    script:
+        "../scripts/envelopes.py"
+
+
+rule friction_angles:
+    input:
+        strength=f"{TABLES}/strength.csv",
+        fits=f"{TABLES}/envelope_fits.csv",
+    output:
+        report(
+            f"{TABLES}/friction_angle_trend.csv",
+            category="Tables",
+            caption="../report/friction_angle_trend.rst",
+        ),
+    log:
+        "logs/analysis/friction_angles.log",
+    conda:
+        "../envs/rockshear.yaml"
+    script:
+        "../scripts/friction_angles.py"
+
+
+rule dilation:
+    input:
+        CAMPAIGN_DATASET,
+    output:
+        report(
+            f"{TABLES}/dilation.csv",
+            category="Tables",
+            caption="../report/dilation.rst",
+        ),
+    log:
+        "logs/analysis/dilation.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        analysis_params(),
+    script:
+        "../scripts/dilation.py"
+
+
+rule calibration_choice:
+    input:
+        unpack(lab_inputs),
+        dataset=CALIBRATION_DATASET,
+    output:
+        runs=f"{TABLES}/calibration_runs.csv",
+        errors=report(
+            f"{TABLES}/calibration_error.csv",
+            category="Calibration",
+            caption="../report/calibration_error.rst",
+        ),
+        selected="results/calibration/selected.yaml",
+    log:
+        "logs/analysis/calibration_choice.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        analysis_params(),
+        gradation=config["calibration"]["gradation"],
+        refine=config["calibration"]["refine"],
+    script:
+        "../scripts/calibration_choice.py"
+
+
+rule findings:
+    input:
+        unpack(lab_inputs),
+        strength=f"{TABLES}/strength.csv",
+        fits=f"{TABLES}/envelope_fits.csv",
+        dilation=f"{TABLES}/dilation.csv",
+        calibration=f"{TABLES}/calibration_runs.csv",
+    output:
+        report(
+            f"{TABLES}/findings.csv",
+            category="Findings",
+            caption="../report/findings.rst",
+        ),
+    log:
+        "logs/analysis/findings.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        analysis_params(),
+        gradation_order=sorted(
+            config["campaign"]["gradations"],
+            key=lambda g: config["gradations"][g]["d_min"],
+        ),
+    script:
+        "../scripts/findings.py"
+
+
+rule study_tables:
+    input:
+        specimens=[specimen_file(g, 1) for g in config["campaign"]["gradations"]],
+    output:
+        table1=report(
+            f"{TABLES}/table1_gradations.csv",
+            category="Tables",
+            caption="../report/table1.rst",
+        ),
+        table2=report(
+            f"{TABLES}/table2_micro_parameters.csv",
+            category="Tables",
+            caption="../report/table2.rst",
+        ),
+    log:
+        "logs/analysis/study_tables.log",
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        gradations={
+            g: config["gradations"][g] for g in config["campaign"]["gradations"]
+        },
+        specimen=config["specimen"],
+        contact=config["contact"],
+        stiffness=config["campaign"]["stiffness"],
+    script:
+        "../scripts/study_tables.py"
+
+
+ANALYSIS_OUTPUTS = [
+    f"{TABLES}/{name}.csv"
+    for name in (
+        "strength",
+        "envelope_fits",
+        "envelope_bands",
+        "friction_angle_trend",
+        "dilation",
+        "calibration_error",
+        "findings",
+        "table1_gradations",
+        "table2_micro_parameters",
+    )
+] + ["results/calibration/selected.yaml"]
+
+
+rule analysis:
+    input:
+        ANALYSIS_OUTPUTS,

@@ -1,0 +1,22 @@
+"""Snakemake wrapper: power-law envelopes (DEM and laboratory) and bootstrap bands."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+
+import pandas as pd  # noqa: E402
+
+from rockshear.analysis import bootstrap_envelope, envelope_fits  # noqa: E402
+from rockshear.io import write_table  # noqa: E402
+from rockshear.lab import reference_for  # noqa: E402
+
+sm = snakemake  # noqa: F821
+options = sm.params[0]["analysis"]
+strength = pd.read_csv(sm.input.strength)
+reference = reference_for(sm.input, sm.params[0])
+fits = envelope_fits(strength, reference)
+bands = bootstrap_envelope(strength, options["bootstrap_samples"], options["bootstrap_seed"])
+write_table(fits, sm.output.fits)
+write_table(bands, sm.output.bands)
+print(fits.to_string(), file=sys.stderr)
+print(f"bootstrap bands: {len(bands)} rows", file=sys.stderr)

@@ -1,0 +1,59 @@
+"""Snakemake wrapper: one figure, as PNG and PDF (see rules/figures.smk).
+
+Each figure function takes datasets or tables and returns a matplotlib Figure; this edge
+only opens the inputs, calls it and writes both files atomically.
+"""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+
+import pandas as pd  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from rockshear.figures import curves, particles  # noqa: E402
+from rockshear.io import save_figure  # noqa: E402
+from rockshear.lab import reference_for  # noqa: E402
+
+sm = snakemake  # noqa: F821
+inputs, name = sm.input, sm.params.figure
+
+
+def dataset(key):
+    return xr.load_dataset(getattr(inputs, key))
+
+
+def table(key):
+    return pd.read_csv(getattr(inputs, key))
+
+
+def reference():
+    return reference_for(inputs, sm.params.lab)
+
+
+DRAW = {
+    "fig03": lambda: curves.fig03_stress_strain(dataset("campaign")),
+    "fig04": lambda: curves.fig04_envelopes(
+        table("strength"), table("fits"), table("bands"), reference()
+    ),
+    "fig05": lambda: curves.fig05_friction_angles(table("strength"), table("fits"), reference()),
+    "fig06": lambda: curves.fig06_vertical_displacement(dataset("campaign"), reference()),
+    "fig07": lambda: particles.fig07_clump_templates(dataset("specimen")),
+    "fig08": lambda: particles.fig08_specimen_in_box(dataset("run")),
+    "fig10": lambda: curves.fig10_normal_stress(dataset("campaign")),
+    "fig11": lambda: curves.fig11_stiffness_sweep(
+        dataset("calibration"), reference(), sm.params.calibration_gradation
+    ),
+    "fig12": lambda: curves.fig12_dem_vs_lab(dataset("campaign"), reference()),
+    "fig13": lambda: particles.fig13_post_shear_layers(dataset("run")),
+    "fig14": lambda: particles.fig14_displacement_vectors(dataset("run")),
+    "fig15": lambda: particles.fig15_force_chains(dataset("run")),
+}
+figure = DRAW[name]()
+save_figure(figure, sm.output.png, dpi=sm.params.dpi)
+save_figure(figure, sm.output.pdf)
+print(f"{name}: {sm.output.png}, {sm.output.pdf}", file=sys.stderr)

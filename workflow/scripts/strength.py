@@ -1,0 +1,19 @@
+"""Snakemake wrapper: peak and residual strength and apparent friction angle per run."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+
+import xarray as xr  # noqa: E402
+
+from rockshear.analysis import strength_table  # noqa: E402
+from rockshear.io import write_table  # noqa: E402
+
+sm = snakemake  # noqa: F821
+options = sm.params[0]["analysis"]
+with xr.open_dataset(sm.input[0]) as campaign:
+    table = strength_table(
+        campaign, options["smoothing_records"], options["residual_strain_window"]
+    )
+write_table(table, sm.output[0])
+print(table.to_string(), file=sys.stderr)
