@@ -15,6 +15,7 @@ for name, dims in expected.items():
     ds = xr.open_dataset(folder / name)
     assert ds["shear_stress"].dims == dims, (name, ds["shear_stress"].dims)
     assert np.isfinite(ds["peak_shear_stress"].values).all(), name
+    assert ds["measured_normal_stress"].dims == dims, name
     for var in ds.data_vars.values():
         assert "long_name" in var.attrs
     print(name, dict(ds.sizes))

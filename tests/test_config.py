@@ -40,6 +40,9 @@ def test_exponents_without_sign_read_as_numbers():
         ("campaign: {stiffness: auto}", ["campaign.stiffness", "calibrated"]),
         ("gradations: {A: {d_min: 0.04, d_max: 0.03}}", ["gradations.A", "d_min"]),
         ("test: {max_shear_strain: 0.3}", ["test.max_shear_strain", "wing_length"]),
+        ("figures: {snapshot_gradation: D}", ["figures.snapshot_gradation", "'A'"]),
+        ("figures: {snapshot_normal_stress_kpa: 75}", ["figures.snapshot_normal_stress_kpa"]),
+        ("analysis: {bootstrap_samples: 2}", ["analysis.bootstrap_samples"]),
     ],
 )
 def test_bad_values_fail_naming_the_key_and_what_is_allowed(text, names):

@@ -13,11 +13,18 @@ import time
 from pathlib import Path
 
 import pytest
+import xarray as xr
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
 SIMULATIONS = {"specimen", "calibration_run", "campaign_run"}
+AGGREGATIONS = {"aggregate_campaign", "aggregate_calibration"}
+
+
+def simulations_and_aggregations(jobs):
+    """The expensive part of a plan (analysis, figures and VTK follow from it)."""
+    return {rule: n for rule, n in jobs.items() if rule in SIMULATIONS | AGGREGATIONS}
 
 
 def snakemake(workdir, *args, env=None, check=True):
@@ -74,7 +81,10 @@ def test_changing_an_analysis_or_figure_option_reruns_no_simulation(workdir):
         config["figures"] = {"dpi": 300}
 
     write_config(workdir, change)
-    assert SIMULATIONS.isdisjoint(planned_jobs(workdir))
+    jobs = planned_jobs(workdir)
+    assert SIMULATIONS.isdisjoint(jobs)
+    assert {"strength", "dilation", "calibration_choice", "fig03_stress_strain"} <= set(jobs)
+    assert jobs["fig15_force_chains"] == 1  # the dpi is a figure option
 
 
 def test_changing_gradation_b_reruns_only_b_and_the_aggregation(workdir):
@@ -83,14 +93,19 @@ def test_changing_gradation_b_reruns_only_b_and_the_aggregation(workdir):
 
     write_config(workdir, change)
     jobs = planned_jobs(workdir)
-    assert jobs == {"specimen": 1, "campaign_run": 2, "aggregate_campaign": 1, "all": 1}
+    expensive = simulations_and_aggregations(jobs)
+    assert expensive == {"specimen": 1, "campaign_run": 2, "aggregate_campaign": 1}
+    assert jobs["export_vtk"] == 2 and "calibration_choice" not in jobs
     out = snakemake(workdir, "-n").stdout
-    assert "results/specimens/B/seed1.nc" in out and "results/specimens/A/seed1.nc" not in out
+    assert "output: results/specimens/B/seed1.nc" in out
+    assert "output: results/specimens/A/seed1.nc" not in out
 
 
 def test_deleting_one_run_reruns_only_that_run_and_what_follows(workdir):
     (workdir / "results/runs/campaign/A/25kPa/seed1.nc").unlink()
-    assert planned_jobs(workdir) == {"campaign_run": 1, "aggregate_campaign": 1, "all": 1}
+    jobs = planned_jobs(workdir)
+    assert simulations_and_aggregations(jobs) == {"campaign_run": 1, "aggregate_campaign": 1}
+    assert jobs["export_vtk"] == 1
 
 
 def test_keep_going_one_failing_run_keeps_the_others(workdir):
@@ -105,8 +120,25 @@ def test_keep_going_one_failing_run_keeps_the_others(workdir):
     assert (workdir / "results/runs/campaign/B/50kPa/seed1.nc").exists()  # the other ran
     assert kept.stat().st_mtime == before  # finished results are untouched
     assert "injected failure" in (workdir / "logs/campaign/B/25kPa/seed1.log").read_text()
-    # the next invocation reruns only the failed run and the aggregation
-    assert planned_jobs(workdir) == {"campaign_run": 1, "aggregate_campaign": 1, "all": 1}
+    # the next invocation reruns only the failed run and what follows from it
+    jobs = planned_jobs(workdir)
+    assert simulations_and_aggregations(jobs) == {"campaign_run": 1, "aggregate_campaign": 1}
+
+
+def test_a_calibrated_campaign_waits_for_the_calibrations_choice(workdir):
+    def change(config):
+        config["campaign"]["stiffness"] = "calibrated"
+
+    write_config(workdir, change)
+    (workdir / "results/calibration/selected.yaml").unlink()
+    jobs = planned_jobs(workdir)
+    assert jobs["calibration_choice"] == 1 and jobs["campaign_run"] == 4
+    assert "calibration_run" not in jobs  # the sweep itself is done
+    run = "results/runs/campaign/A/25kPa/seed1.nc"
+    snakemake(workdir, run)
+    chosen = yaml.safe_load((workdir / "results/calibration/selected.yaml").read_text())
+    with xr.open_dataset(workdir / run) as ds:
+        assert ds.attrs["particle_stiffness"] == chosen["stiffness"]
 
 
 def test_a_killed_run_resumes_from_its_checkpoint(workdir):
