@@ -92,7 +92,7 @@ def fig10_normal_stress(campaign):
 
 def fig04_envelopes(strength, fits, bands, reference):
     """Peak strength against normal stress: DEM points and fits, laboratory envelopes."""
-    fig = Figure(figsize=(5.5, 4.2), layout="constrained")
+    fig = Figure(figsize=(7.5, 4.2), layout="constrained")
     ax = fig.subplots()
     gradations = sorted(strength["gradation"].unique())
     grid = np.linspace(
@@ -130,7 +130,7 @@ def fig04_envelopes(strength, fits, bands, reference):
     ax.set_ylabel("peak shear strength (kPa)")
     ax.set_title(f"strength envelopes (laboratory: {reference.kind})")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize="x-small", ncol=1)
+    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return fig
 
 
@@ -191,7 +191,7 @@ def _lab_line(ax, reference, gradation, normal_stress, strains):
 def fig11_stiffness_sweep(calibration, reference, gradation):
     """Shear stress-strain curves for each swept stiffness, against the laboratory."""
     stresses = calibration["normal_stress"].values
-    fig, axes = _panels(len(stresses), sharey=False)
+    fig, axes = _panels(len(stresses), sharey=False, rows=1 if len(stresses) < 4 else 2)
     stiffness = calibration["stiffness"].values
     for ax, sn in zip(axes, stresses, strict=True):
         for k, kn in enumerate(stiffness):
