@@ -294,3 +294,38 @@ def test_findings_report_what_the_numbers_give():
     size_angle = table.loc["apparent friction angle falls with particle size (the study's text)"]
     assert size_angle["verdict"] == "does not hold"
     assert "disagree" in size_angle["laboratory"]
+
+
+def test_stiffness_findings_follow_the_fitted_trend_not_every_step():
+    strength = strength_of({"A": 5.2}, {"A": 0.757})
+    ref = read_study_reference(STUDY)
+    fits = analysis.envelope_fits(strength, ref)
+    dil = strength[["gradation", "normal_stress_kpa", "replicate"]].assign(
+        max_compression_mm=0.5, critical_shear_strain=0.03, final_vertical_displacement_mm=5.0
+    )
+    rows = []
+    for k, peak, strain in (
+        (1e7, 100, 0.05),
+        (1e8, 140, 0.03),
+        (3e8, 135, 0.035),
+        (1e9, 180, 0.02),
+    ):
+        rows.append(
+            {
+                "stiffness": k,
+                "normal_stress_kpa": 50.0,
+                "replicate": 1,
+                "peak_kpa": peak,  # rises overall, with one step down
+                "strain_at_peak": strain,
+                "initial_slope_kpa": 1e3 / strain,
+            }
+        )
+    calibration = pd.DataFrame(rows)
+    table = findings(strength, fits, dil, calibration, ref, ["A"]).set_index("finding")
+    assert table.loc["stiffness raises the peak strength (fitted trend)", "verdict"] == "holds"
+    assert table.loc["stiffness lowers the strain at peak (fitted trend)", "verdict"] == "holds"
+    flat = calibration.assign(strain_at_peak=calibration["strain_at_peak"][::-1].values)
+    table = findings(strength, fits, dil, flat, ref, ["A"]).set_index("finding")
+    assert table.loc["stiffness lowers the strain at peak (fitted trend)", "verdict"] == (
+        "does not hold"
+    )

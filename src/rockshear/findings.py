@@ -3,6 +3,10 @@
 Every finding is a set of comparisons (one per gradation, stress or stiffness); it "holds"
 when all of them do, "does not hold" when none does, and "partly (k of n)" otherwise. The
 evidence column gives the numbers, the laboratory column what the study's values say.
+Orderings over a few points (stresses, gradations) must be strictly monotonic; the claims
+about a trend (the friction angle against sigma_n, the effects of stiffness) are judged by
+the sign of the least-squares slope (against sigma_n, or log10 of the stiffness), because
+single runs fluctuate.
 """
 
 import numpy as np
@@ -29,6 +33,11 @@ def _increasing(values):
 
 def _decreasing(values):
     return _increasing(-np.asarray(values, dtype=float))
+
+
+def _slope(x, y):
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    return np.polyfit(x, y, 1)[0] if len(np.unique(x)) > 1 else np.nan
 
 
 def _series(means, key, column, order=None):
@@ -119,10 +128,14 @@ def _friction_angle_findings(add, mean, sizes, reference):
         g: apparent_friction_angle(reference.peak_strength_kpa(g, stresses), stresses)
         for g in sizes
     }
+    slopes = {g: _slope(x, v) for g, (x, v) in by_grad.items()}
     add(
-        "apparent friction angle falls with normal stress",
-        [_decreasing(v) for _, v in by_grad.values()],
-        "; ".join(f"{g}: {_format(x, v, 'deg', '{:.1f}')} kPa" for g, (x, v) in by_grad.items()),
+        "apparent friction angle falls with normal stress (fitted trend)",
+        [slope < 0 for slope in slopes.values()],
+        "; ".join(
+            f"{g}: {_format(x, v, 'deg', '{:.1f}')} kPa, slope {slopes[g]:.3f} deg/kPa"
+            for g, (x, v) in by_grad.items()
+        ),
         "eq. 1: "
         + "; ".join(f"{g}: " + ", ".join(f"{a:.1f}" for a in v) for g, v in lab_angle.items()),
     )
@@ -195,24 +208,25 @@ def _stiffness_findings(add, calibration):
     mean = calibration.groupby(["stiffness", "normal_stress_kpa"], as_index=False).mean(
         numeric_only=True
     )
-    for column, rising, name, unit, fmt in (
-        ("peak_kpa", True, "stiffness raises the peak strength", "kPa", "{:.0f}"),
-        ("initial_slope_kpa", True, "stiffness raises the initial slope", "kPa", "{:.3g}"),
-        ("strain_at_peak", False, "stiffness lowers the strain at peak", "", "{:.3f}"),
+    for column, sign, name, unit, fmt in (
+        ("peak_kpa", 1, "stiffness raises the peak strength", "kPa", "{:.0f}"),
+        ("initial_slope_kpa", 1, "stiffness raises the initial slope", "kPa", "{:.3g}"),
+        ("strain_at_peak", -1, "stiffness lowers the strain at peak", "", "{:.3f}"),
     ):
         series = _series(
             mean[["normal_stress_kpa", "stiffness", column]], "normal_stress_kpa", column
         )
-        test = _increasing if rising else _decreasing
+        slopes = {sn: _slope(np.log10(k), v) for sn, (k, v) in series.items()}
         add(
-            name,
-            [test(v) for _, v in series.values()],
+            f"{name} (fitted trend)",
+            [sign * slope > 0 for slope in slopes.values()],
             "; ".join(
                 f"{sn:g} kPa: " + ", ".join(fmt.format(v) for v in vals) + f" {unit}".rstrip()
                 for sn, (_, vals) in series.items()
             )
             + " for k = "
             + ", ".join(f"{k:.0e}" for k in sorted(calibration["stiffness"].unique()))
-            + " N/m",
+            + " N/m; slope per decade of k: "
+            + ", ".join(f"{slopes[sn]:.3g}" for sn in series),
             "Fig. 11 of the study",
         )
