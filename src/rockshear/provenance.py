@@ -26,15 +26,32 @@ def git_commit():
     return out.stdout.strip() if out.returncode == 0 else "unknown"
 
 
+def _code_hash(paths):
+    digest = hashlib.sha1()
+    for path in paths:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
 @lru_cache(maxsize=1)
 def engine_version():
     """A hash of the physics code (engine and test protocol): changes when results may."""
-    digest = hashlib.sha1()
-    for folder in ("dem", "protocol"):
-        for path in sorted((PACKAGE_DIR / folder).glob("*.py")):
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:12]
+    return _code_hash(
+        path
+        for folder in ("dem", "protocol")
+        for path in sorted((PACKAGE_DIR / folder).glob("*.py"))
+    )
+
+
+ANALYSIS_MODULES = ("aggregate", "analysis", "findings", "lab", "tables", "geometry", "vtk")
+
+
+@lru_cache(maxsize=1)
+def analysis_version():
+    """A hash of the analysis, figure and export code: a change redraws, never resimulates."""
+    modules = [PACKAGE_DIR / f"{name}.py" for name in ANALYSIS_MODULES]
+    return _code_hash([*modules, *sorted((PACKAGE_DIR / "figures").glob("*.py"))])
 
 
 def provenance():

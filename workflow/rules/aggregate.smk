@@ -12,6 +12,7 @@ rule aggregate_campaign:
     threads: 1
     params:
         dims=["gradation", "normal_stress", "replicate"],
+        code_version=ANALYSIS_VERSION,
         grid={
             "max_shear_strain": config["test"]["max_shear_strain"],
             "interval": config["test"]["output_interval_strain"],
@@ -34,6 +35,7 @@ rule aggregate_calibration:
     threads: 1
     params:
         dims=["stiffness", "normal_stress", "replicate"],
+        code_version=ANALYSIS_VERSION,
         grid={
             "max_shear_strain": config["test"]["max_shear_strain"],
             "interval": config["test"]["output_interval_strain"],

@@ -1,30 +1,5 @@
-import os
-
 # Analysis: what the engineer reads, from the aggregated datasets (no simulation here).
-# Partial target: analysis.
-TABLES = "results/tables"
-
-
-def shipped_file(path):
-    """A path from the config: in the working directory, else shipped with the workflow."""
-    if os.path.isabs(path) or os.path.exists(path):
-        return path
-    return os.path.join(workflow.basedir, path)
-
-
-def lab_inputs(wildcards=None):
-    """The laboratory reference files: the study's values, and the user's curves if set."""
-    files = {"study": shipped_file(config["analysis"]["lab_reference"])}
-    if config["analysis"]["lab_curves"]:
-        files["curves"] = config["analysis"]["lab_curves"]
-    return files
-
-
-def analysis_params():
-    return {
-        "analysis": config["analysis"],
-        "box_width": config["specimen"]["box"]["width"],
-    }
+# Partial target: analysis. Helpers in common.smk.
 
 
 rule strength:
@@ -81,6 +56,8 @@ rule friction_angles:
         "logs/analysis/friction_angles.log",
     conda:
         "../envs/rockshear.yaml"
+    params:
+        code_version=ANALYSIS_VERSION,
     script:
         "../scripts/friction_angles.py"
 
@@ -180,6 +157,7 @@ rule study_tables:
         specimen=config["specimen"],
         contact=config["contact"],
         stiffness=config["campaign"]["stiffness"],
+        code_version=ANALYSIS_VERSION,
     script:
         "../scripts/study_tables.py"
 

@@ -11,8 +11,8 @@ rule calibration_run:
         "../envs/rockshear.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=60,
+        mem_mb=job_mem_mb("calibration"),
+        runtime=job_runtime("calibration"),
     params:
         config=shear_test_slice(),
         stiffness=lambda w: float(w.stiffness),

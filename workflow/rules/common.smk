@@ -1,6 +1,9 @@
 # Config validation, the campaign's target lists and config slices: Python helpers only.
+import os
+
 from rockshear.config import validate as validate_config
-from rockshear.provenance import engine_version
+from rockshear.provenance import analysis_version, engine_version
+from rockshear import resources as job_resources
 
 # fills the schema's defaults (workflow/schemas/config.schema.yaml) and fails with the key
 # path and the allowed values before any job starts
@@ -8,6 +11,8 @@ validate_config(config)
 
 # the physics code's version: a change to the engine reruns every simulation, visibly
 ENGINE_VERSION = engine_version()
+# the analysis and figure code's version: a change reruns the analysis, figures and VTK
+ANALYSIS_VERSION = analysis_version()
 
 CAMPAIGN_DATASET = "results/datasets/campaign.nc"
 CALIBRATION_DATASET = "results/datasets/calibration.nc"
@@ -94,3 +99,91 @@ def specimen_slice(wildcards):
         "contact": config["contact"],
         "engine": config["engine"],
     }
+
+
+# resources of the simulation jobs from the size of their run (src/rockshear/resources.py):
+# runtime (minutes) = 2 x attempt x (30 s + clumps x steps / measured throughput), memory
+# from the clump count; a retry asks for twice, three times, ... as much
+def job_runtime(kind):
+    def runtime(wildcards, attempt):
+        return job_resources.runtime_minutes(config, kind, wildcards, attempt)
+
+    return runtime
+
+
+def job_mem_mb(kind):
+    def memory(wildcards, attempt):
+        return job_resources.mem_mb(config, kind, wildcards, attempt)
+
+    return memory
+
+
+# --- analysis, figures and VTK (rules/analysis.smk, figures.smk, vtk.smk) ---
+TABLES = "results/tables"
+
+
+def shipped_file(path):
+    """A path from the config: in the working directory, else shipped with the workflow."""
+    if os.path.isabs(path) or os.path.exists(path):
+        return path
+    return os.path.join(workflow.basedir, path)
+
+
+def lab_inputs(wildcards=None):
+    """The laboratory reference files: the study's values, and the user's curves if set."""
+    files = {"study": shipped_file(config["analysis"]["lab_reference"])}
+    if config["analysis"]["lab_curves"]:
+        files["curves"] = config["analysis"]["lab_curves"]
+    return files
+
+
+def analysis_params():
+    return {
+        "analysis": config["analysis"],
+        "box_width": config["specimen"]["box"]["width"],
+        "code_version": ANALYSIS_VERSION,
+    }
+
+
+# figs 8, 13-15 show one run (figures.snapshot_* in the config)
+FIGURES = "results/figures"
+
+
+def snapshot_run():
+    figures = config["figures"]
+    gradation = figures["snapshot_gradation"] or config["campaign"]["gradations"][0]
+    stress = figures["snapshot_normal_stress_kpa"] or min(
+        config["test"]["normal_stresses_kpa"]
+    )
+    return f"results/runs/campaign/{gradation}/{stress_label(stress)}kPa/seed1.nc"
+
+
+SNAPSHOT_RUN = snapshot_run()
+
+
+def figure_params(name):
+    return {
+        "figure": name,
+        "dpi": config["figures"]["dpi"],
+        "lab": analysis_params(),
+        "calibration_gradation": config["calibration"]["gradation"],
+        "code_version": ANALYSIS_VERSION,
+    }
+
+
+def figure_files(name, stem, category):
+    return {
+        "png": report(
+            f"{FIGURES}/{name}_{stem}.png",
+            category=category,
+            caption=f"../report/{name}.rst",
+        ),
+        "pdf": f"{FIGURES}/{name}_{stem}.pdf",
+    }
+
+
+def vtk_folders():
+    return [
+        run.replace("results/runs/", "results/vtk/").removesuffix(".nc")
+        for run in campaign_runs()
+    ]

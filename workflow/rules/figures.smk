@@ -1,38 +1,5 @@
 # Figures: one rule each, PNG and PDF in results/figures/, captioned in the report.
-# Partial target: figures. Figs 8, 13-15 show one run (figures.snapshot_* in the config).
-FIGURES = "results/figures"
-
-
-def snapshot_run():
-    figures = config["figures"]
-    gradation = figures["snapshot_gradation"] or config["campaign"]["gradations"][0]
-    stress = figures["snapshot_normal_stress_kpa"] or min(
-        config["test"]["normal_stresses_kpa"]
-    )
-    return f"results/runs/campaign/{gradation}/{stress_label(stress)}kPa/seed1.nc"
-
-
-SNAPSHOT_RUN = snapshot_run()
-
-
-def figure_params(name):
-    return {
-        "figure": name,
-        "dpi": config["figures"]["dpi"],
-        "lab": analysis_params(),
-        "calibration_gradation": config["calibration"]["gradation"],
-    }
-
-
-def figure_files(name, stem, category):
-    return {
-        "png": report(
-            f"{FIGURES}/{name}_{stem}.png",
-            category=category,
-            caption=f"../report/{name}.rst",
-        ),
-        "pdf": f"{FIGURES}/{name}_{stem}.pdf",
-    }
+# Partial target: figures. Helpers in common.smk.
 
 
 rule fig03_stress_strain:
@@ -241,4 +208,4 @@ FIGURE_NAMES = [
 
 rule figures:
     input:
-        expand(FIGURES + "/{name}.{ext}", name=FIGURE_NAMES, ext=["png", "pdf"]),
+        expand(f"{FIGURES}/{{name}}.{{ext}}", name=FIGURE_NAMES, ext=["png", "pdf"]),

@@ -12,8 +12,8 @@ rule campaign_run:
         "../envs/rockshear.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=60,
+        mem_mb=job_mem_mb("campaign"),
+        runtime=job_runtime("campaign"),
     params:
         config=shear_test_slice(),
         stiffness=campaign_stiffness(),

@@ -9,8 +9,8 @@ rule specimen:
         "../envs/rockshear.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=job_mem_mb("specimen"),
+        runtime=job_runtime("specimen"),
     params:
         config=specimen_slice,
         engine_version=ENGINE_VERSION,

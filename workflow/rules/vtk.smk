@@ -11,15 +11,10 @@ rule export_vtk:
         "logs/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}.log",
     conda:
         "../envs/rockshear.yaml"
+    params:
+        code_version=ANALYSIS_VERSION,
     script:
         "../scripts/export_vtk.py"
-
-
-def vtk_folders():
-    return [
-        run.replace("results/runs/", "results/vtk/").removesuffix(".nc")
-        for run in campaign_runs()
-    ]
 
 
 rule vtk:

@@ -1,0 +1,228 @@
+"""Cluster resources of a job (runtime in minutes, memory in MB) from the size of its run.
+
+Used by the ``resources:`` of the specimen, campaign and calibration rules (through the
+helpers in workflow/rules/common.smk), so that a SLURM job asks for what its run needs.
+
+Runtime
+-------
+A DEM job's cost is particle-steps (every step visits every clump)::
+
+    seconds = STARTUP_S + N * steps / throughput
+    runtime = ceil(RUNTIME_SAFETY * attempt * seconds / 60)   minutes
+
+* ``N``, the clump count: the solid mass of the specimen over the mean parent mass,
+  ``N = dry_density * L * W * H / (solid_density * pi/6 * E[d^3])``, with ``E[d^3]`` over
+  the gradation's (truncated Gaussian or uniform) diameter distribution on [d_min, d_max].
+* ``steps``: simulated time / time step. A shear run simulates consolidation (taken as
+  CONSOLIDATION_S, measured 0.002-0.03 s) then ``(max_shear_strain + shear_ramp_strain) *
+  width / shear_velocity`` (the ramp costs half its strain again); a specimen simulates
+  deposition, compaction and settling, taken as SPECIMEN_SIMULATED_S (measured 0.86 and
+  0.92 s of simulated time for gradations C and B), at most 3 stages x ``specimen.max_time``.
+* the time step: ``engine.dt`` if set, else the engine's automatic step, estimated as
+  ``time_step_safety * CLUMP_DT_FACTOR * sqrt(m_min / K)`` with ``m_min`` the mass of a
+  d_min parent and ``K`` the series stiffness of a particle against a wall (the stiffer
+  partner by default). CLUMP_DT_FACTOR is the rotational limit of the four shipped templates
+  (measured 0.293-0.305 for gradations A, B, C; custom templates may differ: the safety
+  factor and the retries' doubling cover that).
+* ``throughput`` (clump-steps per second, one core): measured from the benchmarks of earlier
+  runs in this working directory when there are any -- each benchmark file
+  ``benchmarks/<job>.tsv`` (its ``s`` column) paired with the job's own output, whose
+  attributes hold the clump count and the steps it actually took, so that a benchmark left
+  by another configuration is still read right -- as the median over runs of
+  ``N * steps / (s - WARM_STARTUP_S)``, runs of at least MIN_BENCHMARK_S only (shorter ones
+  are mostly start-up); else DEFAULT_THROUGHPUT, measured on the project's 2-core machines
+  with two jobs running (full campaign): 3.0e6 clump-steps/s shearing, 1.5e6 generating a
+  specimen (a loose, then highly stressed packing: more contacts per clump).
+* STARTUP_S covers the interpreter, Snakemake's job start and a numba compile on a cold
+  cache (about 20 s); a warm start takes about 2 s.
+
+Memory
+------
+``mem_mb = ceil_100(MEM_SAFETY * attempt * (MEM_BASE_MB + MEM_PER_PARTICLE_MB * N))``. The
+base is the interpreter with numpy, numba and xarray loaded (measured max_rss 235-240 MB
+for any shear run, small or full); a specimen adds its packing arrays (gradation B, 308
+clumps: 378 MB).
+
+Check against the full campaign on a 2-core machine (config/config.yaml), estimated work
+(without STARTUP_S) against the measured benchmark ``s``: shear runs of gradation A, B, C
+198, 51, 18 s (measured 210, 48-50, 21 s), calibration runs k = 1e7 ... 1e9 6-57 s
+(measured 7-54 s), specimens A, B, C 211, 54, 19 s (measured 131, 48, 8 s). The limits
+asked for: 8, 3, 2 minutes for the A, B, C runs, 600-1000 MB.
+"""
+
+import csv
+import math
+import statistics
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_THROUGHPUT = {"shear": 3.0e6, "specimen": 1.5e6}  # clump-steps per second, one core
+STARTUP_S = 30.0  # interpreter + job start + a cold numba compile
+WARM_STARTUP_S = 2.0  # the part of a benchmark's s that is not stepping (warm numba cache)
+MIN_BENCHMARK_S = 10.0  # shorter benchmarks are mostly start-up: not used for the throughput
+RUNTIME_SAFETY = 2.0
+MIN_RUNTIME_MINUTES = 1
+CLUMP_DT_FACTOR = 0.29  # automatic dt / (time_step_safety * sqrt(m_min / K)), shipped templates
+CONSOLIDATION_S = 0.05  # simulated seconds of consolidation before shearing
+SPECIMEN_SIMULATED_S = 1.0  # simulated seconds to deposit, compact and settle a specimen
+SPECIMEN_STAGES = 3  # deposition, compaction, settling: each at most specimen.max_time
+MEM_BASE_MB = 300.0
+MEM_PER_PARTICLE_MB = 0.5
+MEM_SAFETY = 1.5
+
+
+def mean_cubed_diameter(gradation, specimen):
+    """E[d^3] (m^3) of the parent diameters of a gradation ({d_min, d_max})."""
+    d_min, d_max = float(gradation["d_min"]), float(gradation["d_max"])
+    if d_max <= d_min:
+        return d_min**3
+    d = np.linspace(d_min, d_max, 2001)
+    if specimen.get("distribution", "gaussian") == "uniform":
+        weight = np.ones_like(d)
+    else:
+        mean = 0.5 * (d_min + d_max)
+        std = specimen.get("diameter_std_fraction", 0.25) * (d_max - d_min)
+        weight = np.exp(-0.5 * ((d - mean) / std) ** 2)
+    return float(np.sum(weight * d**3) / np.sum(weight))
+
+
+def particle_count(config, gradation):
+    """Expected number of clumps in a specimen of ``gradation`` (a name in the config)."""
+    specimen = config["specimen"]
+    box = specimen["box"]
+    target_mass = specimen["dry_density"] * box["length"] * box["width"] * box["height"]
+    mean_mass = (
+        specimen["solid_density"]
+        * math.pi
+        / 6.0
+        * mean_cubed_diameter(config["gradations"][gradation], specimen)
+    )
+    return max(1, round(target_mass / mean_mass))
+
+
+def time_step(config, gradation, stiffness):
+    """The time step (s) of a run of ``gradation`` at particle stiffness ``stiffness`` (N/m)."""
+    if config["engine"].get("dt"):
+        return float(config["engine"]["dt"])
+    d_min = float(config["gradations"][gradation]["d_min"])
+    mass = config["specimen"]["solid_density"] * math.pi / 6.0 * d_min**3
+    partner = stiffness * max(1.0, config["contact"]["wall_stiffness_factor"])
+    series = stiffness * partner / (stiffness + partner)
+    safety = config["engine"]["time_step_safety"]
+    return safety * CLUMP_DT_FACTOR * math.sqrt(mass / series)
+
+
+def shear_steps(config, gradation, stiffness):
+    """Steps of one direct shear test: consolidation, then shearing to max_shear_strain."""
+    test = config["test"]
+    width = config["specimen"]["box"]["width"]
+    shearing = (test["max_shear_strain"] + test["shear_ramp_strain"]) * width
+    simulated = min(CONSOLIDATION_S, test["consolidation_max_time"])
+    simulated += shearing / test["shear_velocity"]
+    return simulated / time_step(config, gradation, stiffness)
+
+
+def specimen_steps(config, gradation):
+    """Steps of one specimen generation (deposition, compaction, settling)."""
+    simulated = min(SPECIMEN_SIMULATED_S, SPECIMEN_STAGES * config["specimen"]["max_time"])
+    return simulated / time_step(config, gradation, config["contact"]["stiffness"])
+
+
+def campaign_stiffness(config):
+    """The campaign's particle stiffness; with 'calibrated', the stiffest candidate (the
+    smallest time step: the longest run)."""
+    value = config["campaign"]["stiffness"]
+    if value == "calibrated":
+        return max(float(k) for k in config["calibration"]["stiffnesses"])
+    return float(value)
+
+
+def job_size(config, kind, wildcards):
+    """(clump count, steps) of a job: kind 'specimen', 'campaign' or 'calibration'."""
+    if kind == "specimen":
+        gradation = wildcards.gradation
+        return particle_count(config, gradation), specimen_steps(config, gradation)
+    if kind == "campaign":
+        gradation, stiffness = wildcards.gradation, campaign_stiffness(config)
+    elif kind == "calibration":
+        gradation, stiffness = config["calibration"]["gradation"], float(wildcards.stiffness)
+    else:
+        raise ValueError(f"unknown job kind {kind!r}; allowed: specimen, campaign, calibration")
+    return particle_count(config, gradation), shear_steps(config, gradation, stiffness)
+
+
+def _benchmark_seconds(path):
+    """Mean of the ``s`` column of a snakemake benchmark file, or None if unreadable."""
+    try:
+        with open(path, newline="") as f:
+            values = [float(row["s"]) for row in csv.DictReader(f, delimiter="\t")]
+    except (OSError, KeyError, ValueError, TypeError):
+        return None
+    return statistics.fmean(values) if values else None
+
+
+def _measured_work(output, kind):
+    """(clump count, steps) from a finished job's output attributes, or None."""
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(output) as ds:
+            if kind == "specimen":
+                return float(ds.particle_count), float(ds.generation_steps)
+            return float(ds.specimen_particle_count), float(ds.steps)
+    except (OSError, AttributeError, ImportError, ValueError, RuntimeError):
+        return None
+
+
+def _benchmark_pairs(workdir, kind):
+    """(benchmark file, output file) of the finished jobs of one kind in ``workdir``."""
+    root = Path(workdir)
+    if kind == "specimen":
+        for tsv in sorted((root / "benchmarks" / "specimen").glob("*/seed*.tsv")):
+            rel = tsv.relative_to(root / "benchmarks" / "specimen")
+            yield tsv, root / "results" / "specimens" / rel.with_suffix(".nc")
+    else:
+        for folder in ("campaign", "calibration"):
+            for tsv in sorted((root / "benchmarks" / folder).glob("*/*kPa/seed*.tsv")):
+                rel = tsv.relative_to(root / "benchmarks")
+                yield tsv, root / "results" / "runs" / rel.with_suffix(".nc")
+
+
+@lru_cache(maxsize=8)
+def measured_throughput(workdir=".", kind="shear"):
+    """Median clump-steps per second of the finished jobs of ``kind`` ('specimen' or
+    'shear') with a benchmark file and an output in ``workdir``; None when there are none."""
+    rates = []
+    for tsv, output in _benchmark_pairs(workdir, kind):
+        seconds = _benchmark_seconds(tsv)
+        work = _measured_work(output, kind) if seconds and output.exists() else None
+        if work and seconds >= MIN_BENCHMARK_S:
+            rates.append(work[0] * work[1] / (seconds - WARM_STARTUP_S))
+    return statistics.median(rates) if rates else None
+
+
+def throughput(kind, workdir="."):
+    """Clump-steps per second for a job of ``kind``: measured here, else the default."""
+    key = "specimen" if kind == "specimen" else "shear"
+    return measured_throughput(str(workdir), key) or DEFAULT_THROUGHPUT[key]
+
+
+def estimated_seconds(config, kind, wildcards, workdir="."):
+    """Wall seconds of one job (no safety factor)."""
+    count, steps = job_size(config, kind, wildcards)
+    return STARTUP_S + count * steps / throughput(kind, workdir)
+
+
+def runtime_minutes(config, kind, wildcards, attempt=1, workdir="."):
+    """SLURM time limit (minutes) for a job; doubled, tripled, ... on retries."""
+    seconds = RUNTIME_SAFETY * attempt * estimated_seconds(config, kind, wildcards, workdir)
+    return max(MIN_RUNTIME_MINUTES, math.ceil(seconds / 60.0))
+
+
+def mem_mb(config, kind, wildcards, attempt=1):
+    """Memory (MB) for a job, rounded up to 100 MB; scaled by the attempt on retries."""
+    count, _ = job_size(config, kind, wildcards)
+    need = MEM_SAFETY * attempt * (MEM_BASE_MB + MEM_PER_PARTICLE_MB * count)
+    return int(math.ceil(need / 100.0) * 100)
