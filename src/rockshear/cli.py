@@ -4,6 +4,7 @@ rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
 rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
 rockshear bench [--particles clumps|spheres] [--steps N] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
+rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
 """
 
 import argparse
@@ -61,6 +62,28 @@ def build_parser():
     export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
     export.add_argument("run", help="run netCDF file")
     export.add_argument("-o", "--output", help="output folder (default: RUN_vtk next to RUN)")
+    makespan = sub.add_parser(
+        "makespan", help="wall time of a finished campaign on N cores or a cluster"
+    )
+    makespan.add_argument("benchmarks", help="the campaign's benchmarks/ folder")
+    makespan.add_argument(
+        "--cores", type=_positive_int, nargs="+", help="core counts (default 1, 2, 4, ...)"
+    )
+    makespan.add_argument(
+        "--nodes", type=_positive_int, nargs="+", help="cluster sizes (default 1, 2, 4, 8)"
+    )
+    makespan.add_argument(
+        "--cores-per-node", type=_positive_int, default=2, help="cores per node (default 2)"
+    )
+    makespan.add_argument(
+        "--job-overhead-s",
+        type=float,
+        default=30.0,
+        help="per-job overhead on the cluster: submission, queue, start (default 30 s)",
+    )
+    makespan.add_argument(
+        "--config", help="the campaign's config YAML (the calibration gradation; default C)"
+    )
     return parser
 
 
@@ -79,6 +102,21 @@ def _run(args):
         out_dir = Path(args.output or run.with_name(f"{run.stem}_vtk"))
         written = export_vtk(run, out_dir)
         print(f"wrote {len(written)} files to {out_dir}")
+        return 0
+    if args.command == "makespan":
+        from .config import load_config
+        from .makespan import main as makespan_main
+
+        if args.job_overhead_s < 0:
+            raise ValueError(f"--job-overhead-s: must be >= 0, got {args.job_overhead_s}")
+        makespan_main(
+            args.benchmarks,
+            args.cores,
+            args.nodes,
+            args.cores_per_node,
+            args.job_overhead_s,
+            load_config(args.config) if args.config else None,
+        )
         return 0
     from .config import load_config
 

@@ -1,0 +1,285 @@
+"""Makespan of a finished campaign on N cores or a cluster, from its benchmark files.
+
+Snakemake writes one benchmark file per job (``benchmark:`` of the rules); its ``s`` column
+is the job's wall time in seconds (the mean is taken when a file has several rows). The
+jobs and their dependencies follow from the paths under BENCHMARK_DIR::
+
+    specimen/{g}/seed{s}.tsv                      no dependency
+    campaign/{g}/{sigma}kPa/seed{s}.tsv           needs specimen/{g}/seed{s}
+    calibration/k{k}/{sigma}kPa/seed{s}.tsv       needs specimen/{calibration gradation}/seed{s}
+    aggregate/campaign.tsv                        needs every campaign run
+    aggregate/calibration.tsv                     needs every calibration run
+    anything else (analysis, figures)             needs both aggregates
+
+(with ``campaign.stiffness: calibrated`` the campaign runs also wait for the calibration's
+aggregate). A dependency without a benchmark file (a job that was not run) is dropped.
+
+The jobs are placed by list scheduling: whenever a core is free, the ready job (all its
+dependencies finished) with the longest time starts on it (longest processing time first,
+ties by name). This is what a greedy scheduler such as Snakemake's does, at its best; it is
+not always optimal (jobs 3, 3, 2, 2, 2 on 2 cores: 7 against the optimum 6), so the lower
+bounds are printed next to it: the total work over the cores, and the critical path (the
+longest chain of dependent jobs). No schedule beats the larger of the two.
+
+On a cluster of K nodes x C cores every job (one core each) also pays a fixed overhead
+(``job_overhead_s``, default 30 s: submission, the scheduler's cycle, the job's own
+Snakemake start and the executor's status polling, by default 40 s before the first check
+and 10 s between checks; tests/cluster/run_slurm.sh, polling every 3 s on an idle
+single-node cluster, comes to about 10 s per job), counted as occupying its core.
+Memory is not a constraint here (each run needs well under a GB).
+"""
+
+import csv
+import heapq
+import math
+import statistics
+from dataclasses import dataclass, field
+from pathlib import Path
+
+DEFAULT_JOB_OVERHEAD_S = 30.0
+DEFAULT_CORES_PER_NODE = 2
+
+
+@dataclass(frozen=True)
+class Job:
+    name: str  # the benchmark path below BENCHMARK_DIR, without .tsv
+    seconds: float
+    deps: tuple = ()
+
+
+@dataclass
+class Schedule:
+    makespan: float
+    start: dict = field(default_factory=dict)  # job name -> start time, s
+    slot: dict = field(default_factory=dict)  # job name -> core index
+
+
+def read_benchmarks(folder):
+    """{job name: wall seconds} of every benchmark TSV below ``folder`` (recursively)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"BENCHMARK_DIR: not a folder: {folder}")
+    times = {}
+    for path in sorted(folder.rglob("*.tsv")):
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f, delimiter="\t"))
+        if not rows or "s" not in rows[0]:
+            raise ValueError(f"{path}: not a snakemake benchmark file (no 's' column)")
+        times[path.relative_to(folder).with_suffix("").as_posix()] = statistics.fmean(
+            float(row["s"]) for row in rows
+        )
+    if not times:
+        raise ValueError(f"BENCHMARK_DIR: no benchmark files (*.tsv) below {folder}")
+    return times
+
+
+def kind_of(name):
+    """'specimen', 'campaign', 'calibration', 'aggregate' or 'other' from a job name."""
+    parts = name.split("/")
+    if parts[0] == "specimen" and len(parts) == 3:
+        return "specimen"
+    if parts[0] in ("campaign", "calibration") and len(parts) == 4:
+        return parts[0]
+    if parts[0] == "aggregate" and len(parts) == 2:
+        return "aggregate"
+    return "other"
+
+
+def campaign_jobs(times, calibration_gradation="C", calibrated=False):
+    """Jobs with their dependencies (see the module doc) from {job name: seconds}."""
+    kinds = {name: kind_of(name) for name in times}
+    runs = {k: sorted(n for n in times if kinds[n] == k) for k in ("campaign", "calibration")}
+    aggregates = sorted(n for n in times if kinds[n] == "aggregate")
+    jobs = []
+    for name, seconds in sorted(times.items()):
+        kind, parts = kinds[name], name.split("/")
+        if kind == "campaign":
+            deps = [f"specimen/{parts[1]}/{parts[3]}"]
+            if calibrated:
+                deps.append("aggregate/calibration")
+        elif kind == "calibration":
+            deps = [f"specimen/{calibration_gradation}/{parts[3]}"]
+        elif kind == "aggregate":
+            deps = runs.get(parts[1], [])
+        elif kind == "other":
+            deps = aggregates
+        else:
+            deps = []
+        jobs.append(Job(name, seconds, tuple(d for d in deps if d in times)))
+    return jobs
+
+
+def _check(jobs):
+    names = {job.name for job in jobs}
+    if len(names) != len(jobs):
+        raise ValueError("duplicate job names")
+    for job in jobs:
+        if job.seconds < 0:
+            raise ValueError(f"{job.name}: negative time {job.seconds}")
+        missing = set(job.deps) - names
+        if missing:
+            raise ValueError(f"{job.name}: unknown dependencies {sorted(missing)}")
+
+
+def list_schedule(jobs, cores, overhead=0.0):
+    """Longest-processing-time-first list schedule of ``jobs`` on ``cores`` identical cores;
+    each job occupies its core for ``overhead`` + its time."""
+    if cores < 1:
+        raise ValueError(f"cores must be at least 1, got {cores}")
+    _check(jobs)
+    by_name = {job.name: job for job in jobs}
+    waiting = {job.name: len(set(job.deps)) for job in jobs}
+    dependents = {job.name: [] for job in jobs}
+    for job in jobs:
+        for dep in set(job.deps):
+            dependents[dep].append(job.name)
+    ready = [(-by_name[n].seconds, n) for n, count in waiting.items() if count == 0]
+    heapq.heapify(ready)
+    free = list(range(cores))  # free core indices (lowest first)
+    running = []  # (finish time, name, core)
+    schedule = Schedule(0.0)
+    now = 0.0
+    while ready or running:
+        while ready and free:
+            _, name = heapq.heappop(ready)
+            core = heapq.heappop(free)
+            schedule.start[name], schedule.slot[name] = now, core
+            heapq.heappush(running, (now + overhead + by_name[name].seconds, name, core))
+        if not running:
+            raise ValueError("dependency cycle among the jobs")
+        now = running[0][0]
+        while running and running[0][0] <= now:
+            _, name, core = heapq.heappop(running)
+            heapq.heappush(free, core)
+            for other in dependents[name]:
+                waiting[other] -= 1
+                if waiting[other] == 0:
+                    heapq.heappush(ready, (-by_name[other].seconds, other))
+    if len(schedule.start) != len(jobs):
+        raise ValueError("dependency cycle among the jobs")
+    schedule.makespan = now
+    return schedule
+
+
+def critical_path(jobs, overhead=0.0):
+    """(length in s, [job names]) of the longest chain of dependent jobs."""
+    _check(jobs)
+    by_name = {job.name: job for job in jobs}
+    finish, best_dep = {}, {}
+
+    def visit(name, trail=()):
+        if name in finish:
+            return finish[name]
+        if name in trail:
+            raise ValueError("dependency cycle among the jobs")
+        job = by_name[name]
+        longest, via = 0.0, None
+        for dep in job.deps:
+            t = visit(dep, (*trail, name))
+            if t > longest:
+                longest, via = t, dep
+        finish[name], best_dep[name] = longest + overhead + job.seconds, via
+        return finish[name]
+
+    for job in jobs:
+        visit(job.name)
+    if not finish:
+        return 0.0, []
+    end = max(finish, key=lambda n: (finish[n], n))
+    chain = [end]
+    while best_dep[chain[-1]] is not None:
+        chain.append(best_dep[chain[-1]])
+    return finish[end], chain[::-1]
+
+
+def lower_bound(jobs, cores, overhead=0.0):
+    """max(total work / cores, critical path): no schedule on ``cores`` is shorter."""
+    work = sum(job.seconds + overhead for job in jobs)
+    return max(work / cores, critical_path(jobs, overhead)[0])
+
+
+def _clock(seconds):
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def default_core_counts(jobs):
+    """1, 2, 4, ... up to the first count that reaches the critical path (more cores cannot
+    help) or has a core per job."""
+    path = critical_path(jobs)[0]
+    counts = [1]
+    while counts[-1] < len(jobs) and list_schedule(jobs, counts[-1]).makespan > path + 1e-9:
+        counts.append(counts[-1] * 2)
+    return counts
+
+
+def report(
+    jobs,
+    cores=None,
+    nodes=None,
+    cores_per_node=DEFAULT_CORES_PER_NODE,
+    overhead=DEFAULT_JOB_OVERHEAD_S,
+    source="",
+):
+    """The text the CLI prints: the campaign's jobs, a table over core counts and one over
+    cluster sizes."""
+    counts = {k: 0 for k in ("specimen", "campaign", "calibration", "aggregate", "other")}
+    for job in jobs:
+        counts[kind_of(job.name)] += 1
+    counts = {k: n for k, n in counts.items() if n}
+    work = sum(job.seconds for job in jobs)
+    longest = max(jobs, key=lambda j: (j.seconds, j.name))
+    path, chain = critical_path(jobs)
+    lines = [
+        f"{len(jobs)} jobs{' from ' + source if source else ''}: "
+        + ", ".join(f"{n} {k}" for k, n in counts.items()),
+        f"total work {work:.0f} s ({_clock(work)}); longest job {longest.seconds:.0f} s "
+        f"({longest.name})",
+        f"critical path {path:.0f} s ({_clock(path)}): {' -> '.join(chain)}",
+        "",
+        "on N cores (list scheduling, longest job first; no per-job overhead)",
+        f"{'cores':>6} {'makespan':>10} {'h:mm:ss':>8} {'bound':>8} {'speed-up':>9} "
+        f"{'efficiency':>10}",
+    ]
+    for n in cores or default_core_counts(jobs):
+        span = list_schedule(jobs, n).makespan
+        bound = lower_bound(jobs, n)
+        speedup = work / span if span else math.inf
+        lines.append(
+            f"{n:>6} {span:>9.0f}s {_clock(span):>8} {bound:>7.0f}s {speedup:>9.2f} "
+            f"{speedup / n:>10.0%}"
+        )
+    lines += [
+        "",
+        f"on a cluster of K nodes x {cores_per_node} cores, {overhead:g} s overhead per job",
+        f"{'nodes':>6} {'cores':>6} {'makespan':>10} {'h:mm:ss':>8} {'bound':>8} {'speed-up':>9}",
+    ]
+    for k in nodes or [1, 2, 4, 8]:
+        n = k * cores_per_node
+        span = list_schedule(jobs, n, overhead).makespan
+        bound = lower_bound(jobs, n, overhead)
+        lines.append(
+            f"{k:>6} {n:>6} {span:>9.0f}s {_clock(span):>8} {bound:>7.0f}s {work / span:>9.2f}"
+        )
+    lines.append(
+        "(speed-up: total work / makespan; bound: max(work / cores, critical path), "
+        "overhead included on the cluster)"
+    )
+    return "\n".join(lines)
+
+
+def main(
+    folder,
+    cores=None,
+    nodes=None,
+    cores_per_node=DEFAULT_CORES_PER_NODE,
+    overhead=DEFAULT_JOB_OVERHEAD_S,
+    config=None,
+):
+    """The ``rockshear makespan`` command: prints the report."""
+    gradation, calibrated = "C", False
+    if config is not None:
+        gradation = config["calibration"]["gradation"]
+        calibrated = config["campaign"]["stiffness"] == "calibrated"
+    jobs = campaign_jobs(read_benchmarks(folder), gradation, calibrated)
+    print(report(jobs, cores, nodes, cores_per_node, overhead, source=str(folder)))

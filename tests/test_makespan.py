@@ -1,0 +1,139 @@
+"""The makespan tool against schedules computed by hand."""
+
+import pytest
+
+from rockshear.cli import main as cli_main
+from rockshear.makespan import (
+    Job,
+    campaign_jobs,
+    critical_path,
+    list_schedule,
+    lower_bound,
+    read_benchmarks,
+)
+
+
+def independent(*seconds):
+    return [Job(f"j{i}", s) for i, s in enumerate(seconds)]
+
+
+def test_lpt_on_two_cores_is_not_always_optimal():
+    # LPT: core 0 runs 3, 2, 2 (ends at 7), core 1 runs 3, 2 (ends at 5); the optimum is
+    # 3 + 3 | 2 + 2 + 2 = 6, which is also the bound work / cores = 12 / 2
+    jobs = independent(3, 3, 2, 2, 2)
+    assert list_schedule(jobs, 2).makespan == 7
+    assert lower_bound(jobs, 2) == 6
+
+
+def test_lpt_places_the_longest_jobs_first():
+    # 5 | 4 | 3 + 2 on 3 cores: 5
+    schedule = list_schedule(independent(2, 3, 4, 5), 3)
+    assert schedule.makespan == 5
+    assert schedule.start == {"j3": 0, "j2": 0, "j1": 0, "j0": 3}
+
+
+def test_one_core_takes_the_sum():
+    jobs = independent(1.5, 2, 7, 0.25)
+    assert list_schedule(jobs, 1).makespan == pytest.approx(10.75)
+    assert lower_bound(jobs, 1) == pytest.approx(10.75)
+
+
+def test_a_chain_is_the_critical_path_whatever_the_cores():
+    jobs = [Job("a", 2), Job("b", 3, ("a",)), Job("c", 4, ("b",)), Job("d", 1)]
+    assert critical_path(jobs) == (9, ["a", "b", "c"])
+    for cores in (1, 2, 8):
+        assert list_schedule(jobs, cores).makespan == (10 if cores == 1 else 9)
+    # with 1 s per job: 3 + 4 + 5 along the chain
+    assert critical_path(jobs, overhead=1)[0] == 12
+    assert list_schedule(jobs, 4, overhead=1).makespan == 12
+
+
+def test_dependencies_hold_back_a_long_job():
+    # s (1) -> r (10); x (6) and y (6) are free. On 2 cores LPT starts x and y first (the
+    # long r is not ready yet): s at 6, r at 7, done at 17 (the optimum, s first, is 11)
+    jobs = [Job("s", 1), Job("r", 10, ("s",)), Job("x", 6), Job("y", 6)]
+    schedule = list_schedule(jobs, 2)
+    assert schedule.start["r"] == 7
+    assert schedule.makespan == 17
+    assert lower_bound(jobs, 2) == 11.5  # work 23 / 2, above the critical path 11
+    # and with 3 cores s runs at once: 1 + 10
+    assert list_schedule(jobs, 3).makespan == 11
+
+
+def test_a_cycle_is_refused():
+    with pytest.raises(ValueError, match="cycle"):
+        list_schedule([Job("a", 1, ("b",)), Job("b", 1, ("a",))], 2)
+
+
+def write_benchmark(folder, rel, seconds):
+    path = folder / f"{rel}.tsv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f"s\th:m:s\tmax_rss\n{seconds}\t0:00:00\t100\n")
+
+
+@pytest.fixture
+def campaign(tmp_path):
+    bench = tmp_path / "benchmarks"
+    for rel, seconds in {
+        "specimen/A/seed1": 10,
+        "specimen/C/seed1": 2,
+        "campaign/A/50kPa/seed1": 20,
+        "campaign/A/100kPa/seed1": 30,
+        "calibration/k1e7/50kPa/seed1": 5,
+        "calibration/k1e8/50kPa/seed1": 6,
+        "aggregate/campaign": 1,
+        "aggregate/calibration": 1,
+    }.items():
+        write_benchmark(bench, rel, seconds)
+    return bench
+
+
+def test_dependencies_from_the_benchmark_paths(campaign):
+    jobs = {job.name: job for job in campaign_jobs(read_benchmarks(campaign))}
+    assert jobs["campaign/A/50kPa/seed1"].deps == ("specimen/A/seed1",)
+    assert jobs["calibration/k1e7/50kPa/seed1"].deps == ("specimen/C/seed1",)
+    assert set(jobs["aggregate/campaign"].deps) == {
+        "campaign/A/50kPa/seed1",
+        "campaign/A/100kPa/seed1",
+    }
+    assert jobs["specimen/A/seed1"].deps == ()
+    # specimen A, the 30 s run, the aggregation
+    assert critical_path(list(jobs.values())) == (
+        41,
+        ["specimen/A/seed1", "campaign/A/100kPa/seed1", "aggregate/campaign"],
+    )
+    # work 75 s: on 1 core the sum; on 2 cores by hand: core 0 spec A (0-10), run 30
+    # (10-40), agg campaign (40-41); core 1 spec C (0-2), cal 6 (2-8), cal 5 (8-13),
+    # agg calibration (13-14), run 20 (14-34): 41
+    assert list_schedule(list(jobs.values()), 1).makespan == 75
+    assert list_schedule(list(jobs.values()), 2).makespan == 41
+
+
+def test_calibration_gradation_and_calibrated_stiffness(campaign):
+    write_benchmark(campaign, "specimen/A/seed1", 10)
+    jobs = {j.name: j for j in campaign_jobs(read_benchmarks(campaign), "A", calibrated=True)}
+    assert jobs["calibration/k1e8/50kPa/seed1"].deps == ("specimen/A/seed1",)
+    assert jobs["campaign/A/50kPa/seed1"].deps == ("specimen/A/seed1", "aggregate/calibration")
+
+
+def test_cli_prints_the_tables(campaign, capsys):
+    assert cli_main(["makespan", str(campaign), "--cores", "1", "2", "--nodes", "1", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "8 jobs" in out and "critical path 41 s" in out
+    local, cluster = out.split("\n\n")[1:3]
+    rows = [line.split() for line in local.splitlines()[2:]]
+    assert [(r[0], r[1]) for r in rows] == [("1", "75s"), ("2", "41s")]
+    # the cluster, 30 s per job. 1 node x 2 cores, by hand (times + 30 s): core 0 spec A
+    # 0-40, run 30 40-100, cal 5 100-135, agg calibration 135-166; core 1 spec C 0-32,
+    # cal 6 32-68, run 20 68-118, agg campaign 118-149: 166 s (bound (75 + 240) / 2).
+    # 2 nodes x 2 cores: the chain, 3 x 30 + 41 = 131 s
+    rows = [line.split() for line in cluster.splitlines()[2:4]]
+    assert [r[:3] + r[4:5] for r in rows] == [
+        ["1", "2", "166s", "158s"],
+        ["2", "4", "131s", "131s"],
+    ]
+
+
+def test_cli_reports_a_missing_folder(tmp_path, capsys):
+    assert cli_main(["makespan", str(tmp_path / "nothing")]) == 2
+    assert "not a folder" in capsys.readouterr().err
