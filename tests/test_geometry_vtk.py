@@ -4,6 +4,7 @@ the particle figures built on them.
 One tiny run (the miniature apparatus of test_protocol) with four snapshots serves all tests.
 """
 
+import json
 import re
 import subprocess
 import sys
@@ -127,9 +128,13 @@ def test_upper_box_and_top_plate_move_by_the_shear_displacement_lower_box_stays(
     assert after["lower_wing"][:, 2] == pytest.approx(0.5 * box["height"])  # the shear plane
 
 
-def test_box_geometry_missing_everywhere_is_a_clear_error(run):
+def test_box_geometry_comes_from_the_run_and_missing_everywhere_is_a_clear_error(run):
+    assert geometry.box_dimensions(run)["width"] == pytest.approx(0.10)
+    # an older run file without the box in its config falls back to its specimen file
+    config = json.loads(run.attrs["config"])
+    config.pop("box")
     lost = run.copy()
-    lost.attrs = {**run.attrs, "specimen_file": "/nowhere/T1.nc"}
+    lost.attrs = {**run.attrs, "config": json.dumps(config), "specimen_file": "/nowhere/T1.nc"}
     lost.encoding = {}
     with pytest.raises(ValueError, match="nowhere"):
         geometry.box_dimensions(lost)

@@ -5,6 +5,7 @@ soft particles (kn = 1e6 N/m, so the time step is large), short shearing. The ph
 bookkeeping checked here do not depend on the size.
 """
 
+import json
 import subprocess
 import sys
 
@@ -136,6 +137,7 @@ def test_run_file_has_cf_units_long_names_and_provenance(run_file):
     assert ds["shear_stress"].attrs["units"] == "Pa"
     for key in ("git_commit", "rockshear_version", "engine_version", "config", "inertial_number"):
         assert key in ds.attrs
+    assert set(json.loads(ds.attrs["config"])["box"]) >= {"length", "width", "height"}
     assert ds["shear_strain"].values[-1] == pytest.approx(0.06, abs=0.002)
 
 

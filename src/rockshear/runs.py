@@ -159,7 +159,9 @@ def run_direct_shear(
         raise
     for warning in test.state["warnings"]:
         progress.say(f"warning: {warning}")
-    dataset = io.run_dataset(test, specimen_path, config_slice(config, "contact", "engine", "test"))
+    # the box travels with the run, so figures and VTK draw it without the specimen file
+    used = {**config_slice(config, "contact", "engine", "test"), "box": config["specimen"]["box"]}
+    dataset = io.run_dataset(test, specimen_path, used)
     io.write_atomically(dataset, output)
     checkpoint_path.unlink(missing_ok=True)
     tau = dataset["shear_stress"].values
