@@ -329,3 +329,21 @@ def test_stiffness_findings_follow_the_fitted_trend_not_every_step():
     assert table.loc["stiffness lowers the strain at peak (fitted trend)", "verdict"] == (
         "does not hold"
     )
+
+
+def test_curve_rmse_is_zero_for_the_stiffness_whose_curves_match_the_laboratory(tmp_path):
+    def peak(sn):
+        return 3.0 * sn**0.8
+
+    rows = ["gradation,normal_stress_kpa,shear_strain,shear_stress_kpa,vertical_displacement_mm"]
+    for sn in (50.0, 100.0):
+        tau = softening_curve(peak(sn) * 1e3, 0.02, 50e3)(0, 0, 0, STRAIN) / 1e3
+        rows += [f"C,{sn},{x},{t},0.0" for x, t in zip(STRAIN, tau, strict=True)]
+    path = tmp_path / "curves.csv"
+    path.write_text("\n".join(rows) + "\n")
+    ref = load_reference(STUDY, path, smoothing_records=1, box_width=BOX_WIDTH)
+    ds = calibration_dataset({1e7: lambda sn: 0.8 * peak(sn), 1e8: peak})
+    errors = analysis.calibration_error(ds, ref, "C", smoothing_records=1).set_index("stiffness")
+    assert errors.loc[1e8, "curve_rmse_kpa"] == pytest.approx(0.0, abs=1e-6)
+    assert errors.loc[1e7, "curve_rmse_kpa"] > 1.0
+    assert errors.loc[1e8, "peak_rms_relative_error"] == pytest.approx(0.0, abs=1e-3)

@@ -9,10 +9,12 @@ the critical strain are read from a centred moving average of ``smoothing_record
 of the strain grid (a box filter; 5 points of 0.1 % strain by default).
 """
 
+import warnings
+
 import numpy as np
 import pandas as pd
 import xarray as xr
-from scipy.optimize import curve_fit
+from scipy.optimize import OptimizeWarning, curve_fit
 
 # --- curves ------------------------------------------------------------------------------------
 
@@ -122,7 +124,9 @@ def fit_power_law(normal_stress_kpa, strength_kpa):
         return {"a": np.nan, "b": np.nan, "r_squared": np.nan, "points": int(len(sn))}
     # a straight line in log-log space is the starting guess
     b0, log_a0 = np.polyfit(np.log(sn), np.log(tau), 1)
-    (a, b), _ = curve_fit(power_law, sn, tau, p0=(np.exp(log_a0), b0), maxfev=10000)
+    with warnings.catch_warnings():  # an exact fit (two stresses) has no covariance: unused
+        warnings.simplefilter("ignore", OptimizeWarning)
+        (a, b), _ = curve_fit(power_law, sn, tau, p0=(np.exp(log_a0), b0), maxfev=10000)
     residual = tau - power_law(sn, a, b)
     total = np.sum((tau - tau.mean()) ** 2)
     r_squared = 1.0 - np.sum(residual**2) / total if total > 0 else np.nan
@@ -281,6 +285,7 @@ def calibration_error(ds, reference, gradation, smoothing_records):
 
 
 def _curve_rmse(ds, reference, gradation):
+    """Per stiffness: RMS over stresses of the RMS curve difference (kPa) on the lab's strains."""
     curves = reference.curves
     if curves is None or gradation not in curves["gradation"].values:
         return np.nan
@@ -289,17 +294,15 @@ def _curve_rmse(ds, reference, gradation):
     for k in ds["stiffness"].values:
         dem = ds["shear_stress"].sel(stiffness=k).mean("replicate")
         squares = []
-        for sn in ds["normal_stress"].values:
-            if sn not in lab["normal_stress"].values:
-                continue
+        for sn in np.intersect1d(ds["normal_stress"].values, lab["normal_stress"].values):
             measured = lab.sel(normal_stress=sn).dropna("shear_strain")
             model = dem.sel(normal_stress=sn).dropna("shear_strain")
-            top = min(measured["shear_strain"].max(), model["shear_strain"].max())
-            grid = measured["shear_strain"].values[measured["shear_strain"].values <= top]
-            difference = np.interp(grid, model["shear_strain"], model) - measured.sel(
-                shear_strain=grid
+            x, y = measured["shear_strain"].values, measured.values
+            inside = x <= model["shear_strain"].values.max()  # the strain both reach
+            difference = (
+                np.interp(x[inside], model["shear_strain"].values, model.values) - y[inside]
             )
-            squares.append(np.mean(difference.values**2))
+            squares.append(np.mean(difference**2))
         errors.append(np.sqrt(np.mean(squares)) / 1e3 if squares else np.nan)
     return errors
 
