@@ -263,13 +263,17 @@ def test_user_curves_replace_the_fitted_values(tmp_path):
     path = tmp_path / "curves.csv"
     path.write_text("\n".join(rows) + "\n")
     ref = load_reference(STUDY, path, smoothing_records=1, box_width=BOX_WIDTH)
-    assert ref.kind == "measured"
+    assert ref.kind == "measured for A, else fitted"
+    untested = ref.envelopes.set_index("gradation").loc["B"]  # no curves: eq. 1 stays
+    assert untested["a"] == 7.274 and untested["kind"] == "fitted"
     envelope = ref.envelopes.set_index("gradation").loc["A"]
+    assert envelope["kind"] == "measured"
     assert envelope["a"] == pytest.approx(4.0, rel=1e-3) and envelope["b"] == pytest.approx(
         0.8, rel=1e-3
     )
-    assert ref.dilation["max_compression_mm"].tolist() == pytest.approx([0.5] * 3, rel=1e-6)
-    assert ref.dilation["critical_shear_strain"].tolist() == pytest.approx([0.04] * 3, abs=1e-9)
+    measured = ref.dilation[ref.dilation["gradation"] == "A"]
+    assert measured["max_compression_mm"].tolist() == pytest.approx([0.5] * 3, rel=1e-6)
+    assert measured["critical_shear_strain"].tolist() == pytest.approx([0.04] * 3, abs=1e-9)
 
 
 def test_findings_report_what_the_numbers_give():
@@ -347,3 +351,9 @@ def test_curve_rmse_is_zero_for_the_stiffness_whose_curves_match_the_laboratory(
     assert errors.loc[1e8, "curve_rmse_kpa"] == pytest.approx(0.0, abs=1e-6)
     assert errors.loc[1e7, "curve_rmse_kpa"] > 1.0
     assert errors.loc[1e8, "peak_rms_relative_error"] == pytest.approx(0.0, abs=1e-3)
+
+
+def test_the_shipped_example_curves_follow_the_documented_format():
+    frame = read_lab_curves(ROOT / "resources/lab/example_curves.csv")
+    assert set(frame["normal_stress_kpa"]) == {50.0, 200.0}
+    assert frame.groupby("normal_stress_kpa")["shear_strain"].is_monotonic_increasing.all()

@@ -166,7 +166,7 @@ def envelope_fits(strength, reference):
         rows.append(
             {
                 "gradation": lab["gradation"],
-                "source": f"laboratory ({reference.kind})",
+                "source": f"laboratory ({lab['kind']})",
                 "a": lab["a"],
                 "b": lab["b"],
                 "r_squared": lab["r_squared"],
@@ -270,6 +270,12 @@ def calibration_error(ds, reference, gradation, smoothing_records):
     from eq. 1 or the user's envelope; curve_rmse_kpa: RMS difference of the shear stress
     curves over the strain both reach (only when laboratory curves are given).
     """
+    known = sorted(reference.envelopes["gradation"])
+    if gradation not in known:
+        raise ValueError(
+            f"calibration.gradation: {gradation!r} has no laboratory reference; "
+            f"allowed: {known} (or give laboratory curves for it: analysis.lab_curves)"
+        )
     peaks = peak_strength(ds, smoothing_records)["peak_shear_strength"] / 1e3
     lab = xr.DataArray(
         reference.peak_strength_kpa(gradation, ds["normal_stress"].values),

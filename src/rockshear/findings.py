@@ -187,7 +187,9 @@ def _dilation_findings(add, dilation, sizes, reference):
     )
     top = mean[mean["normal_stress_kpa"] == mean["normal_stress_kpa"].max()].set_index("gradation")
     top = top.reindex([g for g in sizes if g in top.index])
-    lab = reference.dilation.set_index("gradation").reindex(sizes)
+    # the laboratory at its highest tested stress per gradation (200 kPa for the study)
+    lab = reference.dilation.sort_values("normal_stress_kpa").groupby("gradation").last()
+    lab = lab.reindex(sizes)
     sn = mean["normal_stress_kpa"].max()
     add(
         f"compression grows with particle size (at {sn:g} kPa)",

@@ -30,7 +30,7 @@ class LabDataError(ValueError):
 
 @dataclass
 class LabReference:
-    envelopes: pd.DataFrame  # gradation, a, b, r_squared (kPa units)
+    envelopes: pd.DataFrame  # gradation, a, b, r_squared (kPa units), kind
     dilation: (
         pd.DataFrame
     )  # gradation, normal_stress_kpa, max_compression_mm, critical_shear_strain
@@ -40,8 +40,12 @@ class LabReference:
 
     def peak_strength_kpa(self, gradation, normal_stress_kpa):
         """tau_f = a sigma_n^b, kPa: eq. 1, or the envelope fitted to the user's curves."""
-        row = self.envelopes.set_index("gradation").loc[gradation]
-        return row["a"] * np.asarray(normal_stress_kpa, dtype=float) ** row["b"]
+        stress = np.asarray(normal_stress_kpa, dtype=float)
+        envelopes = self.envelopes.set_index("gradation")
+        if gradation not in envelopes.index:  # a gradation the laboratory never tested
+            return np.full_like(stress, np.nan)
+        row = envelopes.loc[gradation]
+        return row["a"] * stress ** row["b"]
 
 
 def read_study_reference(path):
@@ -50,7 +54,13 @@ def read_study_reference(path):
         data = yaml.safe_load(f)
     envelopes = pd.DataFrame(
         [
-            {"gradation": g, "a": e["a"], "b": e["b"], "r_squared": e["r_squared"]}
+            {
+                "gradation": g,
+                "a": e["a"],
+                "b": e["b"],
+                "r_squared": e["r_squared"],
+                "kind": "fitted",
+            }
             for g, e in data["envelopes"].items()
         ]
     )
@@ -185,7 +195,7 @@ def load_reference(study_path, curves_path=None, smoothing_records=5, box_width=
     for g in curves["gradation"].values:
         series = peaks.sel(gradation=g).mean("replicate").dropna("normal_stress")
         fit = fit_power_law(series["normal_stress"].values, series.values)
-        envelopes.append({"gradation": str(g), **fit})
+        envelopes.append({"gradation": str(g), **fit, "kind": "measured"})
     dil = dilation(curves, smoothing_records, box_width or 1.0).squeeze("replicate", drop=True)
     rows = []
     for g in curves["gradation"].values:
@@ -200,10 +210,20 @@ def load_reference(study_path, curves_path=None, smoothing_records=5, box_width=
                         "critical_shear_strain": float(point["critical_shear_strain"]),
                     }
                 )
-    source = f"laboratory curves {Path(curves_path).name} (measured)"
-    return LabReference(
-        pd.DataFrame(envelopes), pd.DataFrame(rows), source, kind="measured", curves=curves
+    measured = set(curves["gradation"].values.astype(str))
+    # gradations the curves do not cover keep the study's fitted values
+    envelopes = pd.concat(
+        [pd.DataFrame(envelopes), study.envelopes[~study.envelopes["gradation"].isin(measured)]],
+        ignore_index=True,
     )
+    rows = pd.concat(
+        [pd.DataFrame(rows), study.dilation[~study.dilation["gradation"].isin(measured)]],
+        ignore_index=True,
+    )
+    covers_all = set(study.envelopes["gradation"]) <= measured
+    kind = "measured" if covers_all else f"measured for {', '.join(sorted(measured))}, else fitted"
+    source = f"laboratory curves {Path(curves_path).name} ({kind})"
+    return LabReference(envelopes, rows, source, kind=kind, curves=curves)
 
 
 def reference_for(inputs, params):

@@ -65,19 +65,30 @@ def fig06_vertical_displacement(campaign, reference):
     fig, axes = _curves_by_stress(
         campaign, "vertical_displacement", 1e3, "vertical displacement (mm)"
     )
-    lab = reference.dilation.set_index("gradation")
+    lab = reference.dilation
+    curves = reference.curves
     for ax, g in zip(axes, campaign["gradation"].values, strict=True):
         ax.axhline(0.0, color="0.5", linewidth=0.6)
-        if str(g) in lab.index:
-            row = lab.loc[str(g)]
+        if curves is not None and str(g) in curves["gradation"].values:
+            for k, sn in enumerate(curves["normal_stress"].values):
+                curve = _mean_curve(curves, "vertical_displacement", gradation=g, normal_stress=sn)
+                label = "laboratory curves" if k == 0 else None
+                ax.plot(100 * curve["shear_strain"], 1e3 * curve, "k:", linewidth=0.8, label=label)
+        points = lab[lab["gradation"] == str(g)]
+        if len(points):
+            stresses = ", ".join(f"{sn:g}" for sn in points["normal_stress_kpa"])
             ax.plot(
-                100 * row["critical_shear_strain"],
-                -row["max_compression_mm"],
+                100 * points["critical_shear_strain"],
+                -points["max_compression_mm"],
                 "kx",
                 markersize=8,
-                label=f"laboratory, {row['normal_stress_kpa']:g} kPa ({reference.kind})",
+                label=f"laboratory, {stresses} kPa",
             )
-    axes[-1].legend(fontsize="small")
+        ax.legend(fontsize="x-small")
+    fig.suptitle(
+        f"x: laboratory maximum compression at the critical strain ({reference.kind})",
+        fontsize="medium",
+    )
     return fig
 
 
