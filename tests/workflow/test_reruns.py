@@ -163,3 +163,14 @@ def test_a_killed_run_resumes_from_its_checkpoint(workdir):
     snakemake(workdir, target)
     assert (workdir / target).exists() and not checkpoint.exists()
     assert "resumed from" in (workdir / "logs/campaign/A/50kPa/seed1.log").read_text()
+
+
+def test_laboratory_curves_rerun_the_analysis_only_and_appear_in_the_tables(workdir):
+    def change(config):
+        config["analysis"] = {"lab_curves": str(ROOT / "resources/lab/example_curves.csv")}
+
+    write_config(workdir, change)
+    assert SIMULATIONS.isdisjoint(planned_jobs(workdir))
+    snakemake(workdir, "analysis", "figures")
+    fits = (workdir / "results/tables/envelope_fits.csv").read_text()
+    assert "laboratory (measured)" in fits and "laboratory (fitted)" in fits
