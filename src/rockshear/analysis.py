@@ -133,18 +133,23 @@ def fit_power_law(normal_stress_kpa, strength_kpa):
     return {"a": float(a), "b": float(b), "r_squared": float(r_squared), "points": int(len(sn))}
 
 
+def _run_table(columns):
+    """Per-run values as a tidy frame, one row per run that exists (NaN runs dropped)."""
+    frame = xr.Dataset(columns).to_dataframe().reset_index()
+    frame = frame.rename(columns={"normal_stress": "normal_stress_kpa"})
+    return frame.dropna(subset=[next(iter(columns))])
+
+
 def strength_table(ds, smoothing_records, residual_window):
     """One row per run: peak, strain at peak, residual, apparent friction angle (kPa, deg)."""
     peaks = peak_strength(ds, smoothing_records)
-    frame = xr.Dataset(
+    frame = _run_table(
         {
             "peak_kpa": peaks["peak_shear_strength"] / 1e3,
             "strain_at_peak": peaks["strain_at_peak"],
             "residual_kpa": residual_strength(ds, residual_window) / 1e3,
         }
-    ).to_dataframe()
-    frame = frame.reset_index().rename(columns={"normal_stress": "normal_stress_kpa"})
-    frame = frame.dropna(subset=["peak_kpa"])
+    )
     frame["apparent_friction_angle_deg"] = apparent_friction_angle(
         frame["peak_kpa"], frame["normal_stress_kpa"]
     )
@@ -252,15 +257,13 @@ def dilation_table(ds, smoothing_records, box_width):
 def calibration_table(ds, smoothing_records, slope_strain):
     """Per stiffness and run: peak (kPa), strain at peak, initial slope (kPa per unit strain)."""
     peaks = peak_strength(ds, smoothing_records)
-    table = xr.Dataset(
+    return _run_table(
         {
             "peak_kpa": peaks["peak_shear_strength"] / 1e3,
             "strain_at_peak": peaks["strain_at_peak"],
             "initial_slope_kpa": initial_slope(ds, slope_strain) / 1e3,
         }
-    ).to_dataframe()
-    table = table.reset_index().rename(columns={"normal_stress": "normal_stress_kpa"})
-    return table.dropna(subset=["peak_kpa"])
+    )
 
 
 def calibration_error(ds, reference, gradation, smoothing_records):

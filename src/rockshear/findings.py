@@ -53,10 +53,11 @@ def _series(means, key, column, order=None):
 
 def _format(labels, values, unit, fmt="{:.0f}"):
     """'112 kPa at 50, 189 kPa at 100' style pairs (label, value)."""
+    unit = f" {unit}" if unit else ""
     return ", ".join(
-        f"{fmt.format(v)} {unit} at {x:g}".replace("  ", " ")
+        f"{fmt.format(v)}{unit} at {x:g}"
         if isinstance(x, (int, float, np.floating))
-        else f"{fmt.format(v)} {unit} for {x}".replace("  ", " ")
+        else f"{fmt.format(v)}{unit} for {x}"
         for x, v in zip(labels, values, strict=True)
     )
 

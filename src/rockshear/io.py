@@ -6,12 +6,12 @@ failed or interrupted run never leaves a half-written file where a finished one 
 """
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from .files import write_atomically_with, write_text_atomically  # noqa: F401 (re-exported)
 from .protocol.specimen import Specimen
 from .provenance import provenance
 
@@ -37,27 +37,7 @@ def _attributes(metadata):
 
 
 def write_atomically(dataset, path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        dataset.to_netcdf(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def write_text_atomically(text, path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_atomically_with(dataset.to_netcdf, path)
 
 
 def write_table(frame, path):
@@ -67,15 +47,7 @@ def write_table(frame, path):
 
 def save_figure(figure, path, dpi=150):
     """A matplotlib Figure to PNG or PDF (by the suffix), written atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
-    try:
-        figure.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_atomically_with(lambda tmp: figure.savefig(tmp, dpi=dpi), path)
 
 
 # --- specimens -------------------------------------------------------------------------------

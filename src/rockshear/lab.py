@@ -15,6 +15,8 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+from .analysis import dilation, fit_power_law, peak_strength
+
 CURVE_COLUMNS = {
     "gradation": str,
     "normal_stress_kpa": float,
@@ -187,8 +189,6 @@ def load_reference(study_path, curves_path=None, smoothing_records=5, box_width=
     study = read_study_reference(study_path)
     if curves_path is None:
         return study
-    from .analysis import dilation, fit_power_law, peak_strength
-
     curves = curves_dataset(read_lab_curves(curves_path))
     peaks = peak_strength(curves, smoothing_records)["peak_shear_strength"] / 1e3
     envelopes = []

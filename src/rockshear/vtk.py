@@ -17,8 +17,6 @@ Written as plain ascii XML, so no vtk package is needed. Per snapshot k:
 shear strain reached. Each file is written to a temporary name and moved into place.
 """
 
-import os
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -26,6 +24,7 @@ import numpy as np
 import xarray as xr
 
 from . import geometry
+from .files import write_text_atomically
 
 
 def _vtk_type(dtype):
@@ -94,18 +93,6 @@ def collection(files, timesteps):
         '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
         f"<Collection>\n{rows}</Collection>\n</VTKFile>\n"
     )
-
-
-def _write_atomically(path, text):
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def spheres_polydata(run, snapshot):
@@ -182,6 +169,6 @@ def export_vtk(run_path_or_ds, out_dir):
     for kind, writer in writers.items():
         names = [f"{kind}_{k:04d}.vtp" for k in range(len(strains))]
         for k, name in enumerate(names):
-            written.append(_write_atomically(out_dir / name, writer(run, k)))
-        written.append(_write_atomically(out_dir / f"{kind}.pvd", collection(names, strains)))
+            written.append(write_text_atomically(writer(run, k), out_dir / name))
+        written.append(write_text_atomically(collection(names, strains), out_dir / f"{kind}.pvd"))
     return written
