@@ -84,93 +84,110 @@ def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_point_velocity(bodies, b, px, py, pz):
+def contact_point_velocity(position, velocity, spin, b, px, py, pz):
     """Velocity of the material point (px, py, pz) of body b."""
-    rx = px - bodies.position[b, 0]
-    ry = py - bodies.position[b, 1]
-    rz = pz - bodies.position[b, 2]
-    w = bodies.angular_velocity
-    cx, cy, cz = cross(w[b, 0], w[b, 1], w[b, 2], rx, ry, rz)
-    v = bodies.velocity
-    return v[b, 0] + cx, v[b, 1] + cy, v[b, 2] + cz
+    rx = px - position[b, 0]
+    ry = py - position[b, 1]
+    rz = pz - position[b, 2]
+    cx, cy, cz = cross(spin[b, 0], spin[b, 1], spin[b, 2], rx, ry, rz)
+    return velocity[b, 0] + cx, velocity[b, 1] + cy, velocity[b, 2] + cz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _open_contact(contacts, k, shear_stiffness):
+def moment_about_centroid(position, b, cx, cy, cz, fx, fy, fz):
+    """Moment about body b's centroid of the force (fx, fy, fz) acting at (cx, cy, cz)."""
+    return cross(cx - position[b, 0], cy - position[b, 1], cz - position[b, 2], fx, fy, fz)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _open_contact(shear_force, force, normal_force, k, shear_stiffness):
     """Zero an opened contact; returns the shear-spring energy it held (lost to friction)."""
-    f0, f1, f2 = contacts.shear_force[k, 0], contacts.shear_force[k, 1], contacts.shear_force[k, 2]
+    f0, f1, f2 = shear_force[k, 0], shear_force[k, 1], shear_force[k, 2]
     for d in range(3):
-        contacts.shear_force[k, d] = 0.0
-        contacts.force[k, d] = 0.0
-    contacts.normal_force[k] = 0.0
+        shear_force[k, d] = 0.0
+        force[k, d] = 0.0
+    normal_force[k] = 0.0
     return (f0 * f0 + f1 * f1 + f2 * f2) / (2.0 * shear_stiffness)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _dashpot_work(contacts, k, normal_velocity, dt):
+def _dashpot_work(dashpot_force, normal_velocity, k, new_normal_velocity, dt):
     """Dissipation of the last step's dashpot force, with the mean normal velocity over that
     step (the velocity before it was stored, the one after it is the current one)."""
-    return -contacts.dashpot_force[k] * 0.5 * (contacts.normal_velocity[k] + normal_velocity) * dt
+    return -dashpot_force[k] * 0.5 * (normal_velocity[k] + new_normal_velocity) * dt
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def moment_about_centroid(bodies, b, cx, cy, cz, fx, fy, fz):
-    """Moment about body b's centroid of the force (fx, fy, fz) acting at (cx, cy, cz)."""
-    p = bodies.position
-    return cross(cx - p[b, 0], cy - p[b, 1], cz - p[b, 2], fx, fy, fz)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _write_slot(pairs, slot, bodies, b, cx, cy, cz, fx, fy, fz):
-    """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
-    pairs.slot_force[slot, 0], pairs.slot_force[slot, 1], pairs.slot_force[slot, 2] = fx, fy, fz
-    tx, ty, tz = moment_about_centroid(bodies, b, cx, cy, cz, fx, fy, fz)
-    pairs.slot_torque[slot, 0], pairs.slot_torque[slot, 1], pairs.slot_torque[slot, 2] = tx, ty, tz
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _was_touching(contacts, k):
+def _was_touching(normal_force, dashpot_force, shear_force, k):
     """A contact holds a force from the previous step (the dashpot may clip Fn to zero)."""
-    fs = contacts.shear_force
     # summed magnitudes instead of a chain of "or": no branches in the open-pair path
-    held = abs(contacts.normal_force[k]) + abs(contacts.dashpot_force[k])
-    return held + abs(fs[k, 0]) + abs(fs[k, 1]) + abs(fs[k, 2]) != 0.0
+    held = abs(normal_force[k]) + abs(dashpot_force[k])
+    return held + abs(shear_force[k, 0]) + abs(shear_force[k, 1]) + abs(shear_force[k, 2]) != 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _write_slot(slot_force, slot_torque, slot, position, b, cx, cy, cz, fx, fy, fz):
+    """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
+    slot_force[slot, 0], slot_force[slot, 1], slot_force[slot, 2] = fx, fy, fz
+    tx, ty, tz = moment_about_centroid(position, b, cx, cy, cz, fx, fy, fz)
+    slot_torque[slot, 0], slot_torque[slot, 1], slot_torque[slot, 2] = tx, ty, tz
 
 
 @njit(cache=True, error_model="numpy")
 def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
-    """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1."""
+    """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1.
+
+    Every array is bound to a local name before the loop: reading a record field inside the
+    loop made numba take a reference (an atomic incref/decref call) per pair.
+    """
     dt = params.dt
     beta = params.viscous_damping
+    overlap_limit = params.max_overlap_ratio
     bad_pair = -1
     x, radius, body = spheres.position, spheres.radius, spheres.body
-    w = bodies.angular_velocity
-    fs = pairs.shear_force
+    sphere_kn, sphere_ks, friction = (
+        spheres.normal_stiffness,
+        spheres.shear_stiffness,
+        spheres.friction,
+    )
+    position, velocity, spin, mass = (
+        bodies.position,
+        bodies.velocity,
+        bodies.angular_velocity,
+        bodies.mass,
+    )
+    first, second = pairs.first, pairs.second
+    fs, force, point, normal_force = pairs.shear_force, pairs.force, pairs.point, pairs.normal_force
+    dashpot_force, normal_velocity = pairs.dashpot_force, pairs.normal_velocity
+    slot_of_first, slot_of_second = pairs.slot_of_first, pairs.slot_of_second
+    slot_force, slot_torque = pairs.slot_force, pairs.slot_torque
     friction_work = 0.0
     viscous_work = 0.0
     for p in range(n_pairs):
-        i = pairs.first[p]
-        j = pairs.second[p]
+        i = first[p]
+        j = second[p]
         dx = x[i, 0] - x[j, 0]
         dy = x[i, 1] - x[j, 1]
         dz = x[i, 2] - x[j, 2]
         distance_sq = dx * dx + dy * dy + dz * dz
         reach = radius[i] + radius[j]
         if distance_sq >= reach * reach:
-            if _was_touching(pairs, p):
+            if _was_touching(normal_force, dashpot_force, fs, p):
                 # the shear spring's energy is lost when the contact opens
-                ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
-                friction_work += _open_contact(pairs, p, ks)
-                viscous_work += _dashpot_work(pairs, p, pairs.normal_velocity[p], dt)
-                pairs.dashpot_force[p] = 0.0
-                for slot in (pairs.slot_of_first[p], pairs.slot_of_second[p]):
+                ks = series_stiffness(sphere_ks[i], sphere_ks[j])
+                friction_work += _open_contact(fs, force, normal_force, p, ks)
+                viscous_work += _dashpot_work(
+                    dashpot_force, normal_velocity, p, normal_velocity[p], dt
+                )
+                dashpot_force[p] = 0.0
+                for slot in (slot_of_first[p], slot_of_second[p]):
                     for d in range(3):
-                        pairs.slot_force[slot, d] = 0.0
-                        pairs.slot_torque[slot, d] = 0.0
+                        slot_force[slot, d] = 0.0
+                        slot_torque[slot, d] = 0.0
             continue
         distance = math.sqrt(distance_sq)
         overlap = reach - distance
-        if overlap > params.max_overlap_ratio * min(radius[i], radius[j]) and bad_pair < 0:
+        if overlap > overlap_limit * min(radius[i], radius[j]) and bad_pair < 0:
             bad_pair = p
         inverse_distance = 1.0 / distance
         nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
@@ -179,39 +196,43 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         cx, cy, cz = x[j, 0] + arm * nx, x[j, 1] + arm * ny, x[j, 2] + arm * nz
         bi = body[i]
         bj = body[j]
-        vix, viy, viz = contact_point_velocity(bodies, bi, cx, cy, cz)
-        vjx, vjy, vjz = contact_point_velocity(bodies, bj, cx, cy, cz)
+        vix, viy, viz = contact_point_velocity(position, velocity, spin, bi, cx, cy, cz)
+        vjx, vjy, vjz = contact_point_velocity(position, velocity, spin, bj, cx, cy, cz)
         rvx, rvy, rvz = vix - vjx, viy - vjy, viz - vjz
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
-        kn = series_stiffness(spheres.normal_stiffness[i], spheres.normal_stiffness[j])
-        ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
+        kn = series_stiffness(sphere_kn[i], sphere_kn[j])
+        ks = series_stiffness(sphere_ks[i], sphere_ks[j])
         dashpot = 0.0
         if beta > 0.0:
-            mi = bodies.mass[bi]
-            mj = bodies.mass[bj]
+            mi = mass[bi]
+            mj = mass[bj]
             dashpot = 2.0 * beta * math.sqrt(mi * mj / (mi + mj) * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
         if beta > 0.0:
-            viscous_work += _dashpot_work(pairs, p, vn, dt)
-            pairs.dashpot_force[p] = fn - elastic
-            pairs.normal_velocity[p] = vn
-        spin = 0.5 * (
-            dot(w[bi, 0], w[bi, 1], w[bi, 2], nx, ny, nz)
-            + dot(w[bj, 0], w[bj, 1], w[bj, 2], nx, ny, nz)
+            viscous_work += _dashpot_work(dashpot_force, normal_velocity, p, vn, dt)
+            dashpot_force[p] = fn - elastic
+            normal_velocity[p] = vn
+        mean_spin = 0.5 * (
+            dot(spin[bi, 0], spin[bi, 1], spin[bi, 2], nx, ny, nz)
+            + dot(spin[bj, 0], spin[bj, 1], spin[bj, 2], nx, ny, nz)
         )
-        fx, fy, fz = turn_into_tangent_plane(fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, spin * dt)
-        mu = min(spheres.friction[i], spheres.friction[j])
+        fx, fy, fz = turn_into_tangent_plane(
+            fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, mean_spin * dt
+        )
+        mu = min(friction[i], friction[j])
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
         friction_work += slip
         fs[p, 0], fs[p, 1], fs[p, 2] = fx, fy, fz
-        pairs.normal_force[p] = fn
+        normal_force[p] = fn
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
-        pairs.force[p, 0], pairs.force[p, 1], pairs.force[p, 2] = gx, gy, gz
-        pairs.point[p, 0], pairs.point[p, 1], pairs.point[p, 2] = cx, cy, cz
-        _write_slot(pairs, pairs.slot_of_first[p], bodies, bi, cx, cy, cz, gx, gy, gz)
-        _write_slot(pairs, pairs.slot_of_second[p], bodies, bj, cx, cy, cz, -gx, -gy, -gz)
+        force[p, 0], force[p, 1], force[p, 2] = gx, gy, gz
+        point[p, 0], point[p, 1], point[p, 2] = cx, cy, cz
+        _write_slot(slot_force, slot_torque, slot_of_first[p], position, bi, cx, cy, cz, gx, gy, gz)
+        _write_slot(
+            slot_force, slot_torque, slot_of_second[p], position, bj, cx, cy, cz, -gx, -gy, -gz
+        )
     accumulators[0] += friction_work
     accumulators[2] += viscous_work
     return bad_pair
@@ -238,81 +259,109 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
     """Forces of every listed sphere-wall pair, and the loads and work of each wall.
 
     Walls are one-sided: a sphere whose centre is behind the wall plane does not touch it.
-    Returns the first contact whose overlap is excessive, or -1.
+    Returns the first contact whose overlap is excessive, or -1. Arrays are bound to local
+    names before the loop, as in sphere_sphere_forces.
     """
     dt = params.dt
     beta = params.viscous_damping
+    overlap_limit = params.max_overlap_ratio
     bad_contact = -1
-    walls.force[:, :] = 0.0
-    walls.moment[:, :] = 0.0
-    x = spheres.position
+    wall_force, wall_moment, wall_work = walls.force, walls.moment, walls.work
+    wall_force[:, :] = 0.0
+    wall_moment[:, :] = 0.0
+    wall_centre, wall_velocity = walls.centre, walls.velocity
+    wall_kn, wall_ks, wall_friction = walls.normal_stiffness, walls.shear_stiffness, walls.friction
+    x, radius, body = spheres.position, spheres.radius, spheres.body
+    sphere_kn, sphere_ks, friction = (
+        spheres.normal_stiffness,
+        spheres.shear_stiffness,
+        spheres.friction,
+    )
+    position, velocity, spin, mass = (
+        bodies.position,
+        bodies.velocity,
+        bodies.angular_velocity,
+        bodies.mass,
+    )
+    sphere_of, wall_of = contacts.sphere, contacts.wall
+    fs, force, point, normal_force = (
+        contacts.shear_force,
+        contacts.force,
+        contacts.point,
+        contacts.normal_force,
+    )
+    torque = contacts.torque
+    dashpot_force, normal_velocity = contacts.dashpot_force, contacts.normal_velocity
     friction_work = 0.0
     viscous_work = 0.0
     for k in range(n_contacts):
-        s = contacts.sphere[k]
-        w = contacts.wall[k]
+        s = sphere_of[k]
+        w = wall_of[k]
         qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
         dx, dy, dz = x[s, 0] - qx, x[s, 1] - qy, x[s, 2] - qz
         distance_sq = dx * dx + dy * dy + dz * dz
-        r = spheres.radius[s]
-        ks = series_stiffness(spheres.shear_stiffness[s], walls.shear_stiffness[w])
+        r = radius[s]
+        ks = series_stiffness(sphere_ks[s], wall_ks[w])
         # "|" on purpose: numba turns an "or" chain into branches
         if (height <= 0.0) | (distance_sq >= r * r) | (distance_sq == 0.0):
-            if _was_touching(contacts, k):
-                friction_work += _open_contact(contacts, k, ks)
-                viscous_work += _dashpot_work(contacts, k, contacts.normal_velocity[k], dt)
-                contacts.dashpot_force[k] = 0.0
+            if _was_touching(normal_force, dashpot_force, fs, k):
+                friction_work += _open_contact(fs, force, normal_force, k, ks)
+                viscous_work += _dashpot_work(
+                    dashpot_force, normal_velocity, k, normal_velocity[k], dt
+                )
+                dashpot_force[k] = 0.0
                 for d in range(3):
-                    contacts.torque[k, d] = 0.0
+                    torque[k, d] = 0.0
             continue
         distance = math.sqrt(distance_sq)
         overlap = r - distance
-        if overlap > params.max_overlap_ratio * r and bad_contact < 0:
+        if overlap > overlap_limit * r and bad_contact < 0:
             bad_contact = k
         nx, ny, nz = dx / distance, dy / distance, dz / distance
         arm = r - 0.5 * overlap
         cx, cy, cz = x[s, 0] - arm * nx, x[s, 1] - arm * ny, x[s, 2] - arm * nz
-        b = spheres.body[s]
-        vx, vy, vz = contact_point_velocity(bodies, b, cx, cy, cz)
-        wv = walls.velocity
-        rvx, rvy, rvz = vx - wv[w, 0], vy - wv[w, 1], vz - wv[w, 2]
+        b = body[s]
+        vx, vy, vz = contact_point_velocity(position, velocity, spin, b, cx, cy, cz)
+        rvx, rvy, rvz = vx - wall_velocity[w, 0], vy - wall_velocity[w, 1], vz - wall_velocity[w, 2]
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
-        kn = series_stiffness(spheres.normal_stiffness[s], walls.normal_stiffness[w])
+        kn = series_stiffness(sphere_kn[s], wall_kn[w])
         dashpot = 0.0
         if beta > 0.0:
-            dashpot = 2.0 * beta * math.sqrt(bodies.mass[b] * kn)
+            dashpot = 2.0 * beta * math.sqrt(mass[b] * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
         if beta > 0.0:
-            viscous_work += _dashpot_work(contacts, k, vn, dt)
-            contacts.dashpot_force[k] = fn - elastic
-            contacts.normal_velocity[k] = vn
-        av = bodies.angular_velocity
-        spin = 0.5 * dot(av[b, 0], av[b, 1], av[b, 2], nx, ny, nz)
-        fs = contacts.shear_force
-        fx, fy, fz = turn_into_tangent_plane(fs[k, 0], fs[k, 1], fs[k, 2], nx, ny, nz, spin * dt)
-        mu = min(spheres.friction[s], walls.friction[w])
+            viscous_work += _dashpot_work(dashpot_force, normal_velocity, k, vn, dt)
+            dashpot_force[k] = fn - elastic
+            normal_velocity[k] = vn
+        mean_spin = 0.5 * dot(spin[b, 0], spin[b, 1], spin[b, 2], nx, ny, nz)
+        fx, fy, fz = turn_into_tangent_plane(
+            fs[k, 0], fs[k, 1], fs[k, 2], nx, ny, nz, mean_spin * dt
+        )
+        mu = min(friction[s], wall_friction[w])
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
         friction_work += slip
         fs[k, 0], fs[k, 1], fs[k, 2] = fx, fy, fz
-        contacts.normal_force[k] = fn
+        normal_force[k] = fn
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
-        contacts.force[k, 0], contacts.force[k, 1], contacts.force[k, 2] = gx, gy, gz
-        contacts.point[k, 0], contacts.point[k, 1], contacts.point[k, 2] = cx, cy, cz
-        tx, ty, tz = moment_about_centroid(bodies, b, cx, cy, cz, gx, gy, gz)
-        contacts.torque[k, 0], contacts.torque[k, 1], contacts.torque[k, 2] = tx, ty, tz
+        force[k, 0], force[k, 1], force[k, 2] = gx, gy, gz
+        point[k, 0], point[k, 1], point[k, 2] = cx, cy, cz
+        tx, ty, tz = moment_about_centroid(position, b, cx, cy, cz, gx, gy, gz)
+        torque[k, 0], torque[k, 1], torque[k, 2] = tx, ty, tz
         # the wall feels the reaction; its work on the particles is F . v_wall dt
-        walls.force[w, 0] -= gx
-        walls.force[w, 1] -= gy
-        walls.force[w, 2] -= gz
+        wall_force[w, 0] -= gx
+        wall_force[w, 1] -= gy
+        wall_force[w, 2] -= gz
         mx, my, mz = cross(
-            cx - walls.centre[w, 0], cy - walls.centre[w, 1], cz - walls.centre[w, 2], -gx, -gy, -gz
+            cx - wall_centre[w, 0], cy - wall_centre[w, 1], cz - wall_centre[w, 2], -gx, -gy, -gz
         )
-        walls.moment[w, 0] += mx
-        walls.moment[w, 1] += my
-        walls.moment[w, 2] += mz
-        walls.work[w] += dot(gx, gy, gz, wv[w, 0], wv[w, 1], wv[w, 2]) * dt
+        wall_moment[w, 0] += mx
+        wall_moment[w, 1] += my
+        wall_moment[w, 2] += mz
+        wall_work[w] += (
+            dot(gx, gy, gz, wall_velocity[w, 0], wall_velocity[w, 1], wall_velocity[w, 2]) * dt
+        )
     accumulators[0] += friction_work
     accumulators[2] += viscous_work
     return bad_contact
