@@ -19,9 +19,18 @@ Energy bookkeeping done here (see engine.energy_terms for the balance):
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .vector import cross, dot
+
+# Index arrays are read through unsigned views in the hot loops: numba then skips the
+# negative-index wraparound it adds to every access with a signed index (8 % of the pair
+# kernel). Indices are never negative, so the view reads the same values.
+UNSIGNED = np.uint64
+
+# below this squared tilt sine turn_into_tangent_plane rescales by a series, not a root
+TILT_SERIES_LIMIT = 1e-4
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -46,6 +55,12 @@ def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
 
     Projection keeps the magnitude (the force turns with the contact, it is not lost), then a
     small rotation by ``twist`` = (mean spin . n) dt about n follows the bodies' twist.
+
+    The rescale |F| / |projection| is 1 / sqrt(1 - e) with e = (F.n)^2 / |F|^2, the squared
+    sine of the tilt since the last step. A step tilts a contact by far less than 1e-2 rad,
+    so the series 1 + e/2 + 3e^2/8 + 5e^3/16 (truncation below 3e-17 for e < 1e-4) replaces
+    the square root, which sat on the critical path of every contact; larger tilts take the
+    exact root.
     """
     magnitude_sq = fx * fx + fy * fy + fz * fz
     fn = dot(fx, fy, fz, nx, ny, nz)
@@ -53,7 +68,11 @@ def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
     projected_sq = px * px + py * py + pz * pz
     if projected_sq == 0.0:  # no stored force (or one along n): nothing to turn
         return 0.0, 0.0, 0.0
-    scale = math.sqrt(magnitude_sq / projected_sq)  # one root: |F| / |projection|
+    e = fn * fn / magnitude_sq
+    if e < TILT_SERIES_LIMIT:
+        scale = 1.0 + e * (0.5 + e * (0.375 + e * 0.3125))
+    else:
+        scale = math.sqrt(magnitude_sq / projected_sq)
     px, py, pz = px * scale, py * scale, pz * scale
     tx, ty, tz = cross(nx, ny, nz, px, py, pz)
     return px + twist * tx, py + twist * ty, pz + twist * tz
@@ -144,22 +163,19 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
     beta = params.viscous_damping
     overlap_limit = params.max_overlap_ratio
     bad_pair = -1
-    x, radius, body = spheres.position, spheres.radius, spheres.body
-    sphere_kn, sphere_ks, friction = (
-        spheres.normal_stiffness,
-        spheres.shear_stiffness,
-        spheres.friction,
-    )
+    x, radius, body = spheres.position, spheres.radius, spheres.body.view(UNSIGNED)
+    pair_kn, pair_ks, pair_friction = pairs.normal_stiffness, pairs.shear_stiffness, pairs.friction
     position, velocity, spin, mass = (
         bodies.position,
         bodies.velocity,
         bodies.angular_velocity,
         bodies.mass,
     )
-    first, second = pairs.first, pairs.second
+    first, second = pairs.first.view(UNSIGNED), pairs.second.view(UNSIGNED)
     fs, force, point, normal_force = pairs.shear_force, pairs.force, pairs.point, pairs.normal_force
     dashpot_force, normal_velocity = pairs.dashpot_force, pairs.normal_velocity
-    slot_of_first, slot_of_second = pairs.slot_of_first, pairs.slot_of_second
+    slot_of_first = pairs.slot_of_first.view(UNSIGNED)
+    slot_of_second = pairs.slot_of_second.view(UNSIGNED)
     slot_force, slot_torque = pairs.slot_force, pairs.slot_torque
     friction_work = 0.0
     viscous_work = 0.0
@@ -174,7 +190,7 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         if distance_sq >= reach * reach:
             if _was_touching(normal_force, dashpot_force, fs, p):
                 # the shear spring's energy is lost when the contact opens
-                ks = series_stiffness(sphere_ks[i], sphere_ks[j])
+                ks = pair_ks[p]
                 friction_work += _open_contact(fs, force, normal_force, p, ks)
                 viscous_work += _dashpot_work(
                     dashpot_force, normal_velocity, p, normal_velocity[p], dt
@@ -200,8 +216,8 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         vjx, vjy, vjz = contact_point_velocity(position, velocity, spin, bj, cx, cy, cz)
         rvx, rvy, rvz = vix - vjx, viy - vjy, viz - vjz
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
-        kn = series_stiffness(sphere_kn[i], sphere_kn[j])
-        ks = series_stiffness(sphere_ks[i], sphere_ks[j])
+        kn = pair_kn[p]
+        ks = pair_ks[p]
         dashpot = 0.0
         if beta > 0.0:
             mi = mass[bi]
@@ -219,7 +235,7 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         fx, fy, fz = turn_into_tangent_plane(
             fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, mean_spin * dt
         )
-        mu = min(friction[i], friction[j])
+        mu = pair_friction[p]
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
@@ -270,12 +286,11 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
     wall_force[:, :] = 0.0
     wall_moment[:, :] = 0.0
     wall_centre, wall_velocity = walls.centre, walls.velocity
-    wall_kn, wall_ks, wall_friction = walls.normal_stiffness, walls.shear_stiffness, walls.friction
-    x, radius, body = spheres.position, spheres.radius, spheres.body
-    sphere_kn, sphere_ks, friction = (
-        spheres.normal_stiffness,
-        spheres.shear_stiffness,
-        spheres.friction,
+    x, radius, body = spheres.position, spheres.radius, spheres.body.view(UNSIGNED)
+    contact_kn, contact_ks, contact_friction = (
+        contacts.normal_stiffness,
+        contacts.shear_stiffness,
+        contacts.friction,
     )
     position, velocity, spin, mass = (
         bodies.position,
@@ -283,7 +298,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         bodies.angular_velocity,
         bodies.mass,
     )
-    sphere_of, wall_of = contacts.sphere, contacts.wall
+    sphere_of, wall_of = contacts.sphere.view(UNSIGNED), contacts.wall.view(UNSIGNED)
     fs, force, point, normal_force = (
         contacts.shear_force,
         contacts.force,
@@ -301,7 +316,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         dx, dy, dz = x[s, 0] - qx, x[s, 1] - qy, x[s, 2] - qz
         distance_sq = dx * dx + dy * dy + dz * dz
         r = radius[s]
-        ks = series_stiffness(sphere_ks[s], wall_ks[w])
+        ks = contact_ks[k]
         # "|" on purpose: numba turns an "or" chain into branches
         if (height <= 0.0) | (distance_sq >= r * r) | (distance_sq == 0.0):
             if _was_touching(normal_force, dashpot_force, fs, k):
@@ -317,14 +332,15 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         overlap = r - distance
         if overlap > overlap_limit * r and bad_contact < 0:
             bad_contact = k
-        nx, ny, nz = dx / distance, dy / distance, dz / distance
+        inverse_distance = 1.0 / distance  # one division, not three
+        nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
         arm = r - 0.5 * overlap
         cx, cy, cz = x[s, 0] - arm * nx, x[s, 1] - arm * ny, x[s, 2] - arm * nz
         b = body[s]
         vx, vy, vz = contact_point_velocity(position, velocity, spin, b, cx, cy, cz)
         rvx, rvy, rvz = vx - wall_velocity[w, 0], vy - wall_velocity[w, 1], vz - wall_velocity[w, 2]
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
-        kn = series_stiffness(sphere_kn[s], wall_kn[w])
+        kn = contact_kn[k]
         dashpot = 0.0
         if beta > 0.0:
             dashpot = 2.0 * beta * math.sqrt(mass[b] * kn)
@@ -337,7 +353,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         fx, fy, fz = turn_into_tangent_plane(
             fs[k, 0], fs[k, 1], fs[k, 2], nx, ny, nz, mean_spin * dt
         )
-        mu = min(friction[s], wall_friction[w])
+        mu = contact_friction[k]
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )

@@ -11,7 +11,14 @@ One step, in order (read ``advance`` top to bottom):
 
 Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan (which
 the non-finite guard reports) instead of a Python-style check on every division, which made
-the rotation kernel four times slower.
+the rotation kernel four times slower. Habits of the hot loops, each measured:
+
+- every array is bound to a local name before the loop (a record field read inside it
+  cost an atomic incref/decref call per contact);
+- index arrays are read through unsigned views (no negative-index wraparound);
+- contacts carry their combined material, so a step combines nothing;
+- fused multiply-adds are explicit (``vector.fma``). Not ``fastmath``: with it, a freshly
+  compiled step loop and the same loop loaded from numba's cache gave different bits.
 
 The loop runs inside numba for many steps at once; it stops early with a status code when a
 guard trips or a contact list outgrows its arrays, and ``Simulation.run`` turns that into a
@@ -327,6 +334,7 @@ class Simulation:
         if not friction >= 0.0:
             raise ValueError(f"friction must be >= 0, got {friction}")
         self.spheres.friction[:] = friction
+        self.counters[S.NEED_REBUILD] = 1  # pairs hold their combined friction (neighbours)
 
     def set_gravity(self, gravity):
         """Change gravity; the energy budget restarts (gravity work is m g . displacement)."""

@@ -21,7 +21,8 @@ import math
 
 from numba import njit
 
-from .vector import quaternion_rate, rotate_to_body, rotate_to_world
+from .contact import UNSIGNED
+from .vector import inverse_norm, quaternion_rate, rotate_to_body, rotate_to_world
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -46,10 +47,14 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     Each contact has already written its force and moment into slots of its own; the slots
     of one body's member spheres form one contiguous range, summed here in order.
     """
-    first_sphere = bodies.first_sphere
-    slot_start, slot_force, slot_torque = pairs.slot_start, pairs.slot_force, pairs.slot_torque
+    first_sphere = bodies.first_sphere.view(UNSIGNED)
+    slot_start, slot_force, slot_torque = (
+        pairs.slot_start.view(UNSIGNED),
+        pairs.slot_force,
+        pairs.slot_torque,
+    )
     wall_start, wall_force, wall_torque = (
-        wall_contacts.sphere_start,
+        wall_contacts.sphere_start.view(UNSIGNED),
         wall_contacts.force,
         wall_contacts.torque,
     )
@@ -118,7 +123,7 @@ def _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2):
     r1 = q1 + h * (n0 * q0 + n1 * q3 - n2 * q2)
     r2 = q2 + h * (n1 * q0 + n2 * q1 - n0 * q3)
     r3 = q3 + h * (n2 * q0 + n0 * q2 - n1 * q1)
-    unit = 1.0 / math.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
+    unit = inverse_norm(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
     q[b, 0], q[b, 1], q[b, 2], q[b, 3] = r0 * unit, r1 * unit, r2 * unit, r3 * unit
     return dissipated
 
@@ -157,7 +162,7 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
         r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
         h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
         h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
-        unit = 1.0 / math.sqrt(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
+        unit = inverse_norm(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
         h0, h1, h2, h3 = h0 * unit, h1 * unit, h2 * unit, h3 * unit
         L[b, 0] += dt * t0
         L[b, 1] += dt * t1
@@ -166,7 +171,7 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
         lb0, lb1, lb2 = rotate_to_body(h0, h1, h2, h3, L[b, 0], L[b, 1], L[b, 2])
         r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 * k0, lb1 * k1, lb2 * k2)
         q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
-        unit = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+        unit = inverse_norm(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
         q0, q1, q2, q3 = q0 * unit, q1 * unit, q2 * unit, q3 * unit
         q[b, 0], q[b, 1], q[b, 2], q[b, 3] = q0, q1, q2, q3
         # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L

@@ -7,7 +7,8 @@ while no listed distance can have closed by more than the skin, which holds as l
     max_s |x_s - x_s(rebuild)| + max_w travel_w(rebuild)  <  skin / 2,
 
 the criterion the step loop checks (member-sphere displacement includes clump rotation).
-Rebuilding carries each surviving pair's stored shear force over (contact history).
+Rebuilding carries each surviving pair's stored shear force over (contact history) and
+combines the two spheres' stiffnesses and friction of every listed pair.
 """
 
 import math
@@ -15,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import nearest_point_on_wall
+from .contact import nearest_point_on_wall, series_stiffness
 
 
 @njit(cache=True, error_model="numpy")
@@ -193,6 +194,35 @@ def _assign_force_slots(pairs, n_pairs, n_spheres):
 
 
 @njit(cache=True, error_model="numpy")
+def _combine_pair_materials(spheres, pairs, n_pairs):
+    """Series stiffnesses and the smaller friction of each listed pair, so that the force
+    loop reads one value per pair instead of combining two spheres' values every step."""
+    for p in range(n_pairs):
+        i, j = pairs.first[p], pairs.second[p]
+        pairs.normal_stiffness[p] = series_stiffness(
+            spheres.normal_stiffness[i], spheres.normal_stiffness[j]
+        )
+        pairs.shear_stiffness[p] = series_stiffness(
+            spheres.shear_stiffness[i], spheres.shear_stiffness[j]
+        )
+        pairs.friction[p] = min(spheres.friction[i], spheres.friction[j])
+
+
+@njit(cache=True, error_model="numpy")
+def _combine_wall_materials(spheres, walls, contacts, n_contacts):
+    """The same for sphere-wall contacts."""
+    for k in range(n_contacts):
+        s, w = contacts.sphere[k], contacts.wall[k]
+        contacts.normal_stiffness[k] = series_stiffness(
+            spheres.normal_stiffness[s], walls.normal_stiffness[w]
+        )
+        contacts.shear_stiffness[k] = series_stiffness(
+            spheres.shear_stiffness[s], walls.shear_stiffness[w]
+        )
+        contacts.friction[k] = min(spheres.friction[s], walls.friction[w])
+
+
+@njit(cache=True, error_model="numpy")
 def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, params):
     """Rebuild both Verlet lists in place; returns 0, or the capacity needed (pairs, walls)."""
     m = spheres.position.shape[0]
@@ -212,6 +242,7 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     pairs.second[:n_pairs] = second[:n_pairs]
     pairs.pair_start[:] = pair_start
     pairs.force[:n_pairs] = 0.0
+    _combine_pair_materials(spheres, pairs, n_pairs)
     _assign_force_slots(pairs, n_pairs, m)
     old = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
     _reorder_history(wall_contacts, old, n_walls)
@@ -220,6 +251,7 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     wall_contacts.sphere_start[:] = sphere_start
     wall_contacts.force[:n_walls] = 0.0
     wall_contacts.torque[:n_walls] = 0.0
+    _combine_wall_materials(spheres, walls, wall_contacts, n_walls)
     counters[0] = n_pairs
     counters[1] = n_walls
     spheres.position_at_rebuild[:, :] = spheres.position

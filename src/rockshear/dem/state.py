@@ -77,6 +77,10 @@ PairContacts = namedtuple(
         "shear_force",  # (c, 3) N on sphere i, stored history
         "force",  # (c, 3) N total contact force on sphere i
         "point",  # (c, 3) m contact point
+        # the pair's material, combined once per neighbour rebuild (not per step)
+        "normal_stiffness",  # (c,) N/m, series kn of the two spheres
+        "shear_stiffness",  # (c,) N/m, series ks
+        "friction",  # (c,) min of the two Coulomb coefficients
     ],
 )
 
@@ -93,6 +97,10 @@ WallContacts = namedtuple(
         "force",  # (cw, 3) N total force on the sphere
         "torque",  # (cw, 3) N m, its moment about the sphere's body centroid
         "point",  # (cw, 3) m
+        # the contact's material, combined once per neighbour rebuild (not per step)
+        "normal_stiffness",  # (cw,) N/m, series kn of sphere and wall
+        "shear_stiffness",  # (cw,) N/m, series ks
+        "friction",  # (cw,) min of the two Coulomb coefficients
     ],
 )
 
@@ -140,6 +148,9 @@ def empty_pair_contacts(n_spheres, capacity):
         shear_force=np.zeros((c, 3)),
         force=np.zeros((c, 3)),
         point=np.zeros((c, 3)),
+        normal_stiffness=np.zeros(c),
+        shear_stiffness=np.zeros(c),
+        friction=np.zeros(c),
     )
 
 
@@ -156,6 +167,9 @@ def empty_wall_contacts(n_spheres, capacity):
         force=np.zeros((c, 3)),
         torque=np.zeros((c, 3)),
         point=np.zeros((c, 3)),
+        normal_stiffness=np.zeros(c),
+        shear_stiffness=np.zeros(c),
+        friction=np.zeros(c),
     )
 
 
@@ -171,6 +185,9 @@ def grow_pair_contacts(old, n_spheres, capacity, n_used):
         "shear_force",
         "force",
         "point",
+        "normal_stiffness",
+        "shear_stiffness",
+        "friction",
     ):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.pair_start[:] = old.pair_start
@@ -189,6 +206,9 @@ def grow_wall_contacts(old, n_spheres, capacity, n_used):
         "force",
         "torque",
         "point",
+        "normal_stiffness",
+        "shear_stiffness",
+        "friction",
     ):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.sphere_start[:] = old.sphere_start

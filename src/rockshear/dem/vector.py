@@ -5,18 +5,39 @@ allocate nothing. Quaternions are (w, x, y, z) with w the scalar part; a unit qu
 ``q`` maps a body-frame vector ``b`` to the world frame as ``R(q) b``.
 """
 
+import math
+
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a * b + c with one rounding (the llvm.fma intrinsic, a hardware FMA)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        fn = cgutils.get_or_insert_function(
+            builder.module,
+            ir.FunctionType(ir.DoubleType(), [ir.DoubleType()] * 3),
+            "llvm.fma.f64",
+        )
+        return builder.call(fn, args)
+
+    return sig, codegen
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def dot(ax, ay, az, bx, by, bz):
-    return ax * bx + ay * by + az * bz
+    return fma(ax, bx, fma(ay, by, az * bz))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def cross(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    return fma(ay, bz, -(az * by)), fma(az, bx, -(ax * bz)), fma(ax, by, -(ay * bx))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -37,6 +58,20 @@ def rotate_to_body(w, x, y, z, wx, wy, wz):
     tx, ty, tz = 2.0 * tx, 2.0 * ty, 2.0 * tz
     ux, uy, uz = cross(x, y, z, tx, ty, tz)
     return wx + w * tx + ux, wy + w * ty + uy, wz + w * tz + uz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def inverse_norm(norm_sq):
+    """1 / sqrt(norm_sq) for a quaternion one step away from unit length.
+
+    One step changes |q|^2 by about (omega dt / 2)^2, so with u = norm_sq - 1 the series
+    1 - u/2 + 3u^2/8 - 5u^3/16 (truncation 35u^4/128, below 3e-17 for |u| < 1e-4) replaces
+    the root and the division; larger departures take the exact formula.
+    """
+    u = norm_sq - 1.0
+    if abs(u) < 1e-4:
+        return 1.0 + u * (-0.5 + u * (0.375 - 0.3125 * u))
+    return 1.0 / math.sqrt(norm_sq)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
