@@ -33,7 +33,6 @@ from numba import njit
 from . import state as S
 from .contact import (
     nearest_point_on_wall,
-    series_stiffness,
     sphere_sphere_forces,
     sphere_wall_forces,
 )
@@ -123,7 +122,8 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
 
 @njit(cache=True, error_model="numpy")
 def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts):
-    """Energy in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks)."""
+    """Energy in the contact springs at the current positions: kn delta^2/2 + |Fs|^2/(2 ks),
+    with each contact's combined kn and ks (set at the last neighbour rebuild)."""
     energy = 0.0
     x = spheres.position
     for p in range(n_pairs):
@@ -132,23 +132,21 @@ def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts
         overlap = spheres.radius[i] + spheres.radius[j] - distance
         fs = pairs.shear_force[p]
         if overlap > 0.0:
-            kn = series_stiffness(spheres.normal_stiffness[i], spheres.normal_stiffness[j])
-            energy += 0.5 * kn * overlap * overlap
+            energy += 0.5 * pairs.normal_stiffness[p] * overlap * overlap
         if pairs.normal_force[p] != 0.0:
-            ks = series_stiffness(spheres.shear_stiffness[i], spheres.shear_stiffness[j])
-            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
+            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * pairs.shear_stiffness[p])
     for k in range(n_wall_contacts):
         s, w = wall_contacts.sphere[k], wall_contacts.wall[k]
         qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
         distance = math.sqrt((x[s, 0] - qx) ** 2 + (x[s, 1] - qy) ** 2 + (x[s, 2] - qz) ** 2)
         overlap = spheres.radius[s] - distance
         if height > 0.0 and overlap > 0.0:
-            kn = series_stiffness(spheres.normal_stiffness[s], walls.normal_stiffness[w])
-            energy += 0.5 * kn * overlap * overlap
+            energy += 0.5 * wall_contacts.normal_stiffness[k] * overlap * overlap
         if wall_contacts.normal_force[k] != 0.0:
             fs = wall_contacts.shear_force[k]
-            ks = series_stiffness(spheres.shear_stiffness[s], walls.shear_stiffness[w])
-            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * ks)
+            energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (
+                2.0 * wall_contacts.shear_stiffness[k]
+            )
     return energy
 
 

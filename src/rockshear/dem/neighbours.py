@@ -194,32 +194,17 @@ def _assign_force_slots(pairs, n_pairs, n_spheres):
 
 
 @njit(cache=True, error_model="numpy")
-def _combine_pair_materials(spheres, pairs, n_pairs):
-    """Series stiffnesses and the smaller friction of each listed pair, so that the force
-    loop reads one value per pair instead of combining two spheres' values every step."""
-    for p in range(n_pairs):
-        i, j = pairs.first[p], pairs.second[p]
-        pairs.normal_stiffness[p] = series_stiffness(
-            spheres.normal_stiffness[i], spheres.normal_stiffness[j]
-        )
-        pairs.shear_stiffness[p] = series_stiffness(
-            spheres.shear_stiffness[i], spheres.shear_stiffness[j]
-        )
-        pairs.friction[p] = min(spheres.friction[i], spheres.friction[j])
-
-
-@njit(cache=True, error_model="numpy")
-def _combine_wall_materials(spheres, walls, contacts, n_contacts):
-    """The same for sphere-wall contacts."""
+def _combine_materials(contacts, n_contacts, a, index_a, b, index_b):
+    """Series stiffnesses and the smaller friction of each listed contact between element
+    index_a[k] of a and index_b[k] of b (spheres or walls), so that the force loop reads one
+    value per contact instead of combining two every step."""
     for k in range(n_contacts):
-        s, w = contacts.sphere[k], contacts.wall[k]
+        i, j = index_a[k], index_b[k]
         contacts.normal_stiffness[k] = series_stiffness(
-            spheres.normal_stiffness[s], walls.normal_stiffness[w]
+            a.normal_stiffness[i], b.normal_stiffness[j]
         )
-        contacts.shear_stiffness[k] = series_stiffness(
-            spheres.shear_stiffness[s], walls.shear_stiffness[w]
-        )
-        contacts.friction[k] = min(spheres.friction[s], walls.friction[w])
+        contacts.shear_stiffness[k] = series_stiffness(a.shear_stiffness[i], b.shear_stiffness[j])
+        contacts.friction[k] = min(a.friction[i], b.friction[j])
 
 
 @njit(cache=True, error_model="numpy")
@@ -242,7 +227,7 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     pairs.second[:n_pairs] = second[:n_pairs]
     pairs.pair_start[:] = pair_start
     pairs.force[:n_pairs] = 0.0
-    _combine_pair_materials(spheres, pairs, n_pairs)
+    _combine_materials(pairs, n_pairs, spheres, pairs.first, spheres, pairs.second)
     _assign_force_slots(pairs, n_pairs, m)
     old = _carry_wall_history(wall_contacts, counters[1], sphere, wall, n_walls)
     _reorder_history(wall_contacts, old, n_walls)
@@ -251,7 +236,9 @@ def rebuild_neighbour_lists(spheres, walls, pairs, wall_contacts, counters, para
     wall_contacts.sphere_start[:] = sphere_start
     wall_contacts.force[:n_walls] = 0.0
     wall_contacts.torque[:n_walls] = 0.0
-    _combine_wall_materials(spheres, walls, wall_contacts, n_walls)
+    _combine_materials(
+        wall_contacts, n_walls, spheres, wall_contacts.sphere, walls, wall_contacts.wall
+    )
     counters[0] = n_pairs
     counters[1] = n_walls
     spheres.position_at_rebuild[:, :] = spheres.position
