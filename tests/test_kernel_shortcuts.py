@@ -2,6 +2,7 @@
 
 * The stored shear force is turned into the new tangent plane with its magnitude kept;
   the rescale |F| / |projection| uses a series for small tilts and the exact root beyond.
+* A frictionless contact (mu Fn = 0) skips the Coulomb cap: no shear force, no slip work.
 * Quaternions are renormalised with a series for 1 / sqrt(|q|^2) near unit length.
 * Each listed contact holds its combined material (series kn and ks, min mu), set at the
   neighbour rebuild; changing the particles' friction reaches the contacts at the next step.
@@ -13,7 +14,12 @@ import numpy as np
 import pytest
 
 from rockshear.dem import state as S
-from rockshear.dem.contact import TILT_SERIES_LIMIT, series_stiffness, turn_into_tangent_plane
+from rockshear.dem.contact import (
+    TILT_SERIES_LIMIT,
+    coulomb_shear_force,
+    series_stiffness,
+    turn_into_tangent_plane,
+)
 from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import inverse_norm
@@ -57,6 +63,19 @@ def test_zero_stored_force_stays_zero_and_twist_turns_about_the_normal():
     # a small twist about n: F + twist n x F, magnitude to first order
     fx, fy, fz = turn_into_tangent_plane(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1e-3)
     assert (fx, fy, fz) == pytest.approx((1.0, 1e-3, 0.0), rel=1e-15)
+
+
+def test_a_stored_force_along_the_new_normal_has_nothing_left_to_turn():
+    # the exact branch (tilt of 90 degrees): the projection is zero, so is the turned force
+    assert turn_into_tangent_plane(0.0, 0.0, 2.0, 0.0, 0.0, 1.0, 0.1) == (0.0, 0.0, 0.0)
+
+
+def test_frictionless_cap_gives_no_shear_force_and_no_slip_work():
+    # the shortcut for mu Fn = 0 agrees with the general cap: force zero, and the slip
+    # work is that of the mean of stored (zero) and capped (zero) force, so zero too
+    assert coulomb_shear_force(0.0, 0.0, 0.0, 0.3, -0.2, 0.1, 1e6, 1e-5, 0.0) == (0.0,) * 4
+    fx, fy, fz, slip = coulomb_shear_force(0.0, 0.0, 0.0, 0.3, -0.2, 0.1, 1e6, 1e-5, 1e-300)
+    assert max(abs(fx), abs(fy), abs(fz), abs(slip)) < 1e-290
 
 
 @pytest.mark.parametrize("u", [0.0, 1e-12, -3e-9, 5e-7, -9.9e-5, 9.9e-5, 2e-4, -0.3, 3.0])

@@ -63,15 +63,19 @@ def turn_into_tangent_plane(fx, fy, fz, nx, ny, nz, twist):
     exact root.
     """
     magnitude_sq = fx * fx + fy * fy + fz * fz
+    if magnitude_sq == 0.0:  # no stored force (a new contact): nothing to turn
+        return 0.0, 0.0, 0.0
+    # the reciprocal needs only the stored force, so it runs while n is still computed
+    inverse_magnitude_sq = 1.0 / magnitude_sq
     fn = dot(fx, fy, fz, nx, ny, nz)
     px, py, pz = fx - fn * nx, fy - fn * ny, fz - fn * nz
-    projected_sq = px * px + py * py + pz * pz
-    if projected_sq == 0.0:  # no stored force (or one along n): nothing to turn
-        return 0.0, 0.0, 0.0
-    e = fn * fn / magnitude_sq
+    e = fn * fn * inverse_magnitude_sq
     if e < TILT_SERIES_LIMIT:
         scale = 1.0 + e * (0.5 + e * (0.375 + e * 0.3125))
     else:
+        projected_sq = px * px + py * py + pz * pz
+        if projected_sq == 0.0:  # a force along n has no tangential part to keep
+            return 0.0, 0.0, 0.0
         scale = math.sqrt(magnitude_sq / projected_sq)
     px, py, pz = px * scale, py * scale, pz * scale
     tx, ty, tz = cross(nx, ny, nz, px, py, pz)
@@ -86,6 +90,8 @@ def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
     tangential relative velocity of i with respect to j. Returns the new force and the
     energy dissipated by slip during this step.
     """
+    if limit == 0.0:  # frictionless (the box walls): no shear force, no slip work
+        return 0.0, 0.0, 0.0, 0.0
     tx = fx - shear_stiffness * vx * dt
     ty = fy - shear_stiffness * vy * dt
     tz = fz - shear_stiffness * vz * dt
