@@ -14,6 +14,7 @@ from scipy.integrate import quad
 
 from rockshear.dem.clump import (
     ClumpTemplate,
+    _union_on_grid,
     lens_union_volume,
     pfc_clump_density,
     scale_clump,
@@ -50,13 +51,27 @@ def axial_union(z_centres, radii):
     return volume, zc, izz, ixx
 
 
-def test_single_sphere_has_closed_form_volume_centroid_and_moments():
+def test_single_sphere_takes_the_closed_form_with_the_centroid_exactly_at_its_centre():
     r, centre = 0.7, np.array([0.3, -1.2, 2.0])
     props = union_mass_properties(centre[None, :], [r])
     volume = sphere_volume(r)
-    assert props.volume == pytest.approx(volume, rel=REL)
-    np.testing.assert_allclose(props.centroid, centre, atol=REL * r)
-    np.testing.assert_allclose(props.principal_moments, 0.4 * volume * r**2, rtol=REL)
+    assert props.convergence == 0.0  # no grid
+    assert props.volume == pytest.approx(volume, rel=1e-15)
+    assert np.array_equal(props.centroid, centre)
+    np.testing.assert_allclose(props.principal_moments, 0.4 * volume * r**2, rtol=1e-15)
+    # so a one-member clump has its sphere exactly at the centroid (the engine's single-sphere
+    # pass needs a zero offset, not one of 1e-19 m)
+    scaled = scale_clump(ClumpTemplate("ball", centre[None, :], [r]), 1e-5, 2650.0)
+    assert not np.any(scaled.offsets)
+
+
+def test_grid_integration_of_a_lone_sphere_converges_to_the_closed_form():
+    # the grid path (used for every multi-sphere union) on the shape it must get right
+    r = 0.7
+    volume, centroid, inertia = _union_on_grid(np.zeros((1, 3)), np.array([r]), 512)
+    assert volume == pytest.approx(sphere_volume(r), rel=REL)
+    np.testing.assert_allclose(centroid, 0.0, atol=REL * r)
+    np.testing.assert_allclose(np.diag(inertia), 0.4 * sphere_volume(r) * r**2, rtol=REL)
 
 
 def test_disjoint_spheres_follow_parallel_axis_theorem():

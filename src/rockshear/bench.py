@@ -21,6 +21,7 @@ from .dem.engine import Simulation
 from .dem.scene import Scene
 from .protocol.packing import place_clumps_in_column
 from .protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
+from .provenance import engine_version
 from .templates import default_templates
 
 SHEAR_VELOCITY = 0.05  # m/s
@@ -64,9 +65,9 @@ def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
     """A Simulation holding the dense packing, from the cache when possible."""
     scene, box, walls = build_scene(particles, n_parents)
     sim = Simulation(scene, damp_gravity=False)
-    # the key changes with the version and with the layout of the state arrays
+    # the key changes with the version, the engine sources and the layout of the state arrays
     layout = ",".join(sorted(sim.state_arrays()))
-    recipe = f"{__version__}-{particles}-{n_parents}-{SEED}-{layout}"
+    recipe = f"{__version__}-{engine_version()}-{particles}-{n_parents}-{SEED}-{layout}"
     key = hashlib.sha1(recipe.encode()).hexdigest()[:12]
     path = _cache_dir() / f"packing-{particles}-{key}.npz"
     if path.exists():

@@ -316,6 +316,8 @@ def union_mass_properties(centres, radii, tolerance=1e-3) -> MassProperties:
     if tolerance >= 1.0:
         raise ValueError(f"{owner}: tolerance must be below 1 (relative), got {tolerance}")
 
+    if len(radii) == 1:  # one sphere: the closed form, centroid exactly at its centre
+        return _single_sphere_properties(centres[0], radii[0])
     n = _FIRST_GRID
     previous = _union_on_grid(centres, radii, n)
     previous_moments = np.linalg.eigvalsh(previous[2])
@@ -335,6 +337,12 @@ def union_mass_properties(centres, radii, tolerance=1e-3) -> MassProperties:
         f"{owner}: not converged to tolerance {tolerance} by a {_MAX_GRID} x {_MAX_GRID} grid "
         f"(last relative change {change:.3g})"
     )
+
+
+def _single_sphere_properties(centre, radius) -> MassProperties:
+    """V = 4/3 pi r^3 and I = 2/5 V r^2 about the centre (unit density)."""
+    volume = 4.0 / 3.0 * np.pi * radius**3
+    return _properties(volume, np.array(centre), 0.4 * volume * radius**2 * np.eye(3), 0.0)
 
 
 def sum_of_spheres_properties(centres, radii) -> MassProperties:

@@ -9,6 +9,10 @@ Symbols (per contact between sphere i and partner j, n the unit normal from j to
 - shear force, incremental: the stored force is first turned into the current tangent
   plane (projection with its magnitude kept, plus the twist of the mean body spin about
   n), then  Fs <- Fs - Ks v_t dt, capped by Coulomb  |Fs| <= mu Fn_elastic, mu = min(mu_i, mu_j)
+- kinematics: the contact point is in the middle of the overlap, arm_i = r_i - delta/2
+  behind centre i along n; its velocity is the centre's (v + omega x o, o the centre
+  relative to the body centroid) plus omega x (-arm_i n). The moment written per contact
+  is about the sphere centre, -arm_i n x Fs; the gather adds o x F per sphere.
 
 Energy bookkeeping done here (see engine.energy_terms for the balance):
 - friction: work of slip  -<Fs> . du_slip  with du_slip = (Fs_capped - Fs_trial) / Ks,
@@ -109,19 +113,16 @@ def coulomb_shear_force(fx, fy, fz, vx, vy, vz, shear_stiffness, dt, limit):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_point_velocity(position, velocity, spin, b, px, py, pz):
-    """Velocity of the material point (px, py, pz) of body b."""
-    rx = px - position[b, 0]
-    ry = py - position[b, 1]
-    rz = pz - position[b, 2]
-    cx, cy, cz = cross(spin[b, 0], spin[b, 1], spin[b, 2], rx, ry, rz)
-    return velocity[b, 0] + cx, velocity[b, 1] + cy, velocity[b, 2] + cz
+def spin_velocity(lx, ly, lz, nx, ny, nz):
+    """Velocity of a contact point relative to the sphere centre(s) due to spin, -(l x n).
 
-
-@njit(cache=True, error_model="numpy", inline="always")
-def moment_about_centroid(position, b, cx, cy, cz, fx, fy, fz):
-    """Moment about body b's centroid of the force (fx, fy, fz) acting at (cx, cy, cz)."""
-    return cross(cx - position[b, 0], cy - position[b, 1], cz - position[b, 2], fx, fy, fz)
+    A point arm behind a centre along n (point - centre = -arm n) moves at omega x (-arm n);
+    for a pair, i's point relative to j's (j's centre arm_j ahead of its point) sums to
+    -(arm_i omega_i + arm_j omega_j) x n, so l = arm_i omega_i + arm_j omega_j: one cross
+    product for both spheres.
+    """
+    cx, cy, cz = cross(lx, ly, lz, nx, ny, nz)
+    return -cx, -cy, -cz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -151,11 +152,15 @@ def _was_touching(normal_force, dashpot_force, shear_force, k):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _write_slot(slot_force, slot_torque, slot, position, b, cx, cy, cz, fx, fy, fz):
-    """A force on a sphere of body b at (cx, cy, cz), and its moment about b's centroid."""
+def _write_slot(slot_force, slot_torque, slot, fx, fy, fz, arm, mx, my, mz):
+    """A force on a sphere and its moment -arm (n x Fs) about the sphere's centre, the
+    contact point lying arm behind the centre along n (the normal force has no arm)."""
     slot_force[slot, 0], slot_force[slot, 1], slot_force[slot, 2] = fx, fy, fz
-    tx, ty, tz = moment_about_centroid(position, b, cx, cy, cz, fx, fy, fz)
-    slot_torque[slot, 0], slot_torque[slot, 1], slot_torque[slot, 2] = tx, ty, tz
+    slot_torque[slot, 0], slot_torque[slot, 1], slot_torque[slot, 2] = (
+        -arm * mx,
+        -arm * my,
+        -arm * mz,
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -171,12 +176,7 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
     bad_pair = -1
     x, radius, body = spheres.position, spheres.radius, spheres.body.view(UNSIGNED)
     pair_kn, pair_ks, pair_friction = pairs.normal_stiffness, pairs.shear_stiffness, pairs.friction
-    position, velocity, spin, mass = (
-        bodies.position,
-        bodies.velocity,
-        bodies.angular_velocity,
-        bodies.mass,
-    )
+    u, spin, mass = spheres.velocity, bodies.angular_velocity, bodies.mass
     first, second = pairs.first.view(UNSIGNED), pairs.second.view(UNSIGNED)
     fs, force, point, normal_force = pairs.shear_force, pairs.force, pairs.point, pairs.normal_force
     dashpot_force, normal_velocity = pairs.dashpot_force, pairs.normal_velocity
@@ -213,14 +213,20 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
             bad_pair = p
         inverse_distance = 1.0 / distance
         nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
-        # contact point in the middle of the overlap
-        arm = radius[j] - 0.5 * overlap
-        cx, cy, cz = x[j, 0] + arm * nx, x[j, 1] + arm * ny, x[j, 2] + arm * nz
+        # the contact point lies in the middle of the overlap: arm_i behind centre i along n,
+        # arm_j ahead of centre j
+        arm_i = radius[i] - 0.5 * overlap
+        arm_j = radius[j] - 0.5 * overlap
         bi = body[i]
         bj = body[j]
-        vix, viy, viz = contact_point_velocity(position, velocity, spin, bi, cx, cy, cz)
-        vjx, vjy, vjz = contact_point_velocity(position, velocity, spin, bj, cx, cy, cz)
-        rvx, rvy, rvz = vix - vjx, viy - vjy, viz - vjz
+        wix, wiy, wiz = spin[bi, 0], spin[bi, 1], spin[bi, 2]
+        wjx, wjy, wjz = spin[bj, 0], spin[bj, 1], spin[bj, 2]
+        # velocity of i's contact point relative to j's: centre velocities, then spin
+        lx, ly, lz = arm_i * wix + arm_j * wjx, arm_i * wiy + arm_j * wjy, arm_i * wiz + arm_j * wjz
+        sx, sy, sz = spin_velocity(lx, ly, lz, nx, ny, nz)
+        rvx = u[i, 0] - u[j, 0] + sx
+        rvy = u[i, 1] - u[j, 1] + sy
+        rvz = u[i, 2] - u[j, 2] + sz
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
         kn = pair_kn[p]
         ks = pair_ks[p]
@@ -234,10 +240,7 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
             viscous_work += _dashpot_work(dashpot_force, normal_velocity, p, vn, dt)
             dashpot_force[p] = fn - elastic
             normal_velocity[p] = vn
-        mean_spin = 0.5 * (
-            dot(spin[bi, 0], spin[bi, 1], spin[bi, 2], nx, ny, nz)
-            + dot(spin[bj, 0], spin[bj, 1], spin[bj, 2], nx, ny, nz)
-        )
+        mean_spin = 0.5 * dot(wix + wjx, wiy + wjy, wiz + wjz, nx, ny, nz)
         fx, fy, fz = turn_into_tangent_plane(
             fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, mean_spin * dt
         )
@@ -250,11 +253,14 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         normal_force[p] = fn
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
         force[p, 0], force[p, 1], force[p, 2] = gx, gy, gz
-        point[p, 0], point[p, 1], point[p, 2] = cx, cy, cz
-        _write_slot(slot_force, slot_torque, slot_of_first[p], position, bi, cx, cy, cz, gx, gy, gz)
-        _write_slot(
-            slot_force, slot_torque, slot_of_second[p], position, bj, cx, cy, cz, -gx, -gy, -gz
-        )
+        point[p, 0] = x[j, 0] + arm_j * nx
+        point[p, 1] = x[j, 1] + arm_j * ny
+        point[p, 2] = x[j, 2] + arm_j * nz
+        # moments about the two centres (j's centre is arm_j ahead of the point, the
+        # force on it is -F: -arm_j (n x Fs) as well)
+        mx, my, mz = cross(nx, ny, nz, fx, fy, fz)
+        _write_slot(slot_force, slot_torque, slot_of_first[p], gx, gy, gz, arm_i, mx, my, mz)
+        _write_slot(slot_force, slot_torque, slot_of_second[p], -gx, -gy, -gz, arm_j, mx, my, mz)
     accumulators[0] += friction_work
     accumulators[2] += viscous_work
     return bad_pair
@@ -298,12 +304,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         contacts.shear_stiffness,
         contacts.friction,
     )
-    position, velocity, spin, mass = (
-        bodies.position,
-        bodies.velocity,
-        bodies.angular_velocity,
-        bodies.mass,
-    )
+    u, spin, mass = spheres.velocity, bodies.angular_velocity, bodies.mass
     sphere_of, wall_of = contacts.sphere.view(UNSIGNED), contacts.wall.view(UNSIGNED)
     fs, force, point, normal_force = (
         contacts.shear_force,
@@ -343,8 +344,11 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         arm = r - 0.5 * overlap
         cx, cy, cz = x[s, 0] - arm * nx, x[s, 1] - arm * ny, x[s, 2] - arm * nz
         b = body[s]
-        vx, vy, vz = contact_point_velocity(position, velocity, spin, b, cx, cy, cz)
-        rvx, rvy, rvz = vx - wall_velocity[w, 0], vy - wall_velocity[w, 1], vz - wall_velocity[w, 2]
+        wx, wy, wz = spin[b, 0], spin[b, 1], spin[b, 2]
+        sx, sy, sz = spin_velocity(arm * wx, arm * wy, arm * wz, nx, ny, nz)
+        rvx = u[s, 0] + sx - wall_velocity[w, 0]
+        rvy = u[s, 1] + sy - wall_velocity[w, 1]
+        rvz = u[s, 2] + sz - wall_velocity[w, 2]
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
         kn = contact_kn[k]
         dashpot = 0.0
@@ -355,7 +359,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
             viscous_work += _dashpot_work(dashpot_force, normal_velocity, k, vn, dt)
             dashpot_force[k] = fn - elastic
             normal_velocity[k] = vn
-        mean_spin = 0.5 * dot(spin[b, 0], spin[b, 1], spin[b, 2], nx, ny, nz)
+        mean_spin = 0.5 * dot(wx, wy, wz, nx, ny, nz)
         fx, fy, fz = turn_into_tangent_plane(
             fs[k, 0], fs[k, 1], fs[k, 2], nx, ny, nz, mean_spin * dt
         )
@@ -369,8 +373,9 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
         force[k, 0], force[k, 1], force[k, 2] = gx, gy, gz
         point[k, 0], point[k, 1], point[k, 2] = cx, cy, cz
-        tx, ty, tz = moment_about_centroid(position, b, cx, cy, cz, gx, gy, gz)
-        torque[k, 0], torque[k, 1], torque[k, 2] = tx, ty, tz
+        # moment about the centre: only the shear force has an arm (-arm n x Fs)
+        tx, ty, tz = cross(nx, ny, nz, fx, fy, fz)
+        torque[k, 0], torque[k, 1], torque[k, 2] = -arm * tx, -arm * ty, -arm * tz
         # the wall feels the reaction; its work on the particles is F . v_wall dt
         wall_force[w, 0] -= gx
         wall_force[w, 1] -= gy

@@ -7,7 +7,11 @@ One step, in order (read ``advance`` top to bottom):
 3. sphere-wall contact forces (and wall loads and work),
 4. gather forces and torques onto bodies (gravity included),
 5. integrate translation and rotation (local damping),
-6. place member spheres, move walls, check the rebuild criterion and the guards.
+6. place member spheres (centres and centre velocities), move walls, check the rebuild
+   criterion and the guards.
+
+A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one pass,
+``move_single_spheres``, with the same arithmetic in the same order (bit-identical, tested).
 
 Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan (which
 the non-finite guard reports) instead of a Python-style check on every division, which made
@@ -17,6 +21,9 @@ the rotation kernel four times slower. Habits of the hot loops, each measured:
   cost an atomic incref/decref call per contact);
 - index arrays are read through unsigned views (no negative-index wraparound);
 - contacts carry their combined material, so a step combines nothing;
+- contacts read each sphere centre's velocity (set once per sphere when the spheres are
+  placed) and write moments about the sphere centre (the gather adds o x F once per
+  sphere), so a contact takes one cross product for the spin instead of four;
 - fused multiply-adds are explicit (``vector.fma``). Not ``fastmath``: with it, a freshly
   compiled step loop and the same loop loaded from numba's cache gave different bits.
 
@@ -37,6 +44,8 @@ from .contact import (
     sphere_wall_forces,
 )
 from .integrate import (
+    body_status,
+    move_single_spheres,
     move_walls,
     place_member_spheres,
     rotate_bodies,
@@ -54,15 +63,11 @@ class SimulationError(RuntimeError):
 @njit(cache=True, error_model="numpy")
 def _check_bodies(bodies, lo, hi):
     """(status, body) for the first body with a non-finite state or outside the domain."""
+    position, velocity, momentum = bodies.position, bodies.velocity, bodies.angular_momentum
     for b in range(bodies.mass.shape[0]):
-        for d in range(3):
-            x = bodies.position[b, d]
-            if not (math.isfinite(x) and math.isfinite(bodies.velocity[b, d])):
-                return S.NOT_FINITE, b
-            if not math.isfinite(bodies.angular_momentum[b, d]):
-                return S.NOT_FINITE, b
-            if x < lo[d] or x > hi[d]:
-                return S.LEFT_DOMAIN, b
+        status = body_status(position, velocity, momentum, b, lo, hi)
+        if status != S.OK:
+            return status, b
     return S.OK, -1
 
 
@@ -71,6 +76,9 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
     """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
     dt = params.dt
     half_skin = 0.5 * params.skin
+    # member spheres follow the bodies, which Python may have moved or spun between calls
+    if math.sqrt(place_member_spheres(bodies, spheres)) > half_skin:
+        counters[S.NEED_REBUILD] = 1
     for done in range(n_steps):
         if counters[S.NEED_REBUILD]:
             need_pairs, need_walls = rebuild_neighbour_lists(
@@ -100,16 +108,21 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
             counters[S.STATUS_EXTRA] = -1 - wall_contacts.wall[bad]
             counters[S.STATUS_STEP] = counters[S.STEP]
             return done
-        sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
-        translate_bodies(
-            bodies, dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
-        )
-        rotate_bodies(bodies, dt, params.local_damping, accumulators)
-        largest_sq = place_member_spheres(bodies, spheres)
+        if params.single_spheres:
+            largest_sq, status, body = move_single_spheres(
+                bodies, spheres, pairs, wall_contacts, params, accumulators
+            )
+        else:
+            sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+            translate_bodies(
+                bodies, dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
+            )
+            rotate_bodies(bodies, dt, params.local_damping, accumulators)
+            largest_sq = place_member_spheres(bodies, spheres)
+            status, body = _check_bodies(bodies, params.domain_lo, params.domain_hi)
         wall_travel = move_walls(walls, dt)
         counters[S.STEP] += 1
         accumulators[S.TIME] += dt
-        status, body = _check_bodies(bodies, params.domain_lo, params.domain_hi)
         if status != S.OK:
             counters[S.STATUS] = status
             counters[S.STATUS_INDEX] = body
@@ -223,6 +236,7 @@ class Simulation:
             max_overlap_ratio=float(max_overlap_ratio),
             domain_lo=np.asarray(scene.domain_lo, dtype=np.float64),
             domain_hi=np.asarray(scene.domain_hi, dtype=np.float64),
+            single_spheres=self._only_single_spheres(),
         )
         m = self.spheres.radius.shape[0]
         self.pairs = S.empty_pair_contacts(m, 8 * m + 64)
@@ -232,6 +246,12 @@ class Simulation:
         place_member_spheres(self.bodies, self.spheres)
         self._rebuild_now()  # so that the initial strain energy counts initial overlaps
         self.reset_energy()
+
+    def _only_single_spheres(self):
+        """Every body is one sphere at its centroid: the step may use move_single_spheres."""
+        return bool(
+            np.all(np.diff(self.bodies.first_sphere) == 1) and not np.any(self.spheres.offset)
+        )
 
     # --- running -----------------------------------------------------------------------
     def _grow(self, status):

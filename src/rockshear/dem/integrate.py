@@ -21,8 +21,9 @@ import math
 
 from numba import njit
 
+from . import state as S
 from .contact import UNSIGNED
-from .vector import inverse_norm, quaternion_rate, rotate_to_body, rotate_to_world
+from .vector import cross, inverse_norm, quaternion_rate, rotate_to_body, rotate_to_world
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -40,14 +41,33 @@ def _add_loads(loads, forces, torques, start, stop):
     return fx, fy, fz, tx, ty, tz
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _sphere_loads(slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s):
+    """Force on sphere s and its moment about the sphere's centre: its pair slots, then its
+    wall contacts, in order."""
+    loads = _add_loads(
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), slot_force, slot_torque, slot_start[s], slot_start[s + 1]
+    )
+    return _add_loads(loads, wall_force, wall_torque, wall_start[s], wall_start[s + 1])
+
+
 @njit(cache=True, error_model="numpy")
 def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     """Gather contact forces and torques onto bodies in a fixed order (no racing scatter).
 
-    Each contact has already written its force and moment into slots of its own; the slots
-    of one body's member spheres form one contiguous range, summed here in order.
+    Each contact has already written its force, and its moment about the sphere's centre,
+    into slots of its own; the slots of one sphere form one contiguous range, summed here
+    in order. A sphere's load then adds its moment o x F about the centroid (o the sphere
+    centre relative to the centroid), once per sphere instead of once per contact.
     """
     first_sphere = bodies.first_sphere.view(UNSIGNED)
+    position, mass, body_force, body_torque = (
+        bodies.position,
+        bodies.mass,
+        bodies.force,
+        bodies.torque,
+    )
+    x = spheres.position
     slot_start, slot_force, slot_torque = (
         pairs.slot_start.view(UNSIGNED),
         pairs.slot_force,
@@ -58,15 +78,24 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
         wall_contacts.force,
         wall_contacts.torque,
     )
-    for b in range(bodies.mass.shape[0]):
-        m = bodies.mass[b]
-        f = (m * gravity[0], m * gravity[1], m * gravity[2], 0.0, 0.0, 0.0)
-        s0, s1 = first_sphere[b], first_sphere[b + 1]
-        f = _add_loads(f, slot_force, slot_torque, slot_start[s0], slot_start[s1])
-        f = _add_loads(f, wall_force, wall_torque, wall_start[s0], wall_start[s1])
-        fx, fy, fz, tx, ty, tz = f
-        bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2] = fx, fy, fz
-        bodies.torque[b, 0], bodies.torque[b, 1], bodies.torque[b, 2] = tx, ty, tz
+    for b in range(mass.shape[0]):
+        m = mass[b]
+        fx, fy, fz = m * gravity[0], m * gravity[1], m * gravity[2]
+        tx, ty, tz = 0.0, 0.0, 0.0
+        for s in range(first_sphere[b], first_sphere[b + 1]):
+            sx, sy, sz, mx, my, mz = _sphere_loads(
+                slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s
+            )
+            ox, oy, oz = (
+                x[s, 0] - position[b, 0],
+                x[s, 1] - position[b, 1],
+                x[s, 2] - position[b, 2],
+            )
+            cx, cy, cz = cross(ox, oy, oz, sx, sy, sz)
+            fx, fy, fz = fx + sx, fy + sy, fz + sz
+            tx, ty, tz = tx + (mx + cx), ty + (my + cy), tz + (mz + cz)
+        body_force[b, 0], body_force[b, 1], body_force[b, 2] = fx, fy, fz
+        body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = tx, ty, tz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -75,6 +104,31 @@ def _damped(force, velocity, alpha):
     of a velocity near rest is unpredictable)."""
     sign = (velocity > 0.0) * 1.0 - (velocity < 0.0) * 1.0
     return -alpha * abs(force) * sign
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _leapfrog(force, velocity, alpha, inverse_mass, dt):
+    """One damped leapfrog update of one degree of freedom: (new velocity, damping loss)."""
+    damping = _damped(force, velocity, alpha)
+    new = velocity + (force + damping) * inverse_mass * dt
+    return new, -damping * 0.5 * (velocity + new) * dt
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _translate_body(position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, damp_gravity):
+    """Leapfrog step of body b under the force (f0, f1, f2); returns its damping losses."""
+    # "&" not "and": numba turns boolean chains into branches
+    in_flight = (f0 == m * gravity[0]) & (f1 == m * gravity[1]) & (f2 == m * gravity[2])
+    a = 0.0 if (in_flight & (not damp_gravity)) else alpha
+    inverse_mass = 1.0 / m
+    v0, e0 = _leapfrog(f0, velocity[b, 0], a, inverse_mass, dt)
+    v1, e1 = _leapfrog(f1, velocity[b, 1], a, inverse_mass, dt)
+    v2, e2 = _leapfrog(f2, velocity[b, 2], a, inverse_mass, dt)
+    velocity[b, 0], velocity[b, 1], velocity[b, 2] = v0, v1, v2
+    position[b, 0] += v0 * dt
+    position[b, 1] += v1 * dt
+    position[b, 2] += v2 * dt
+    return e0, e1, e2
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,21 +140,22 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     as usual, so the damping still vanishes at equilibrium.
     """
     dissipated = 0.0
+    force, position, velocity = bodies.force, bodies.position, bodies.velocity
     for b in range(bodies.mass.shape[0]):
-        m = bodies.mass[b]
-        f0, f1, f2 = bodies.force[b, 0], bodies.force[b, 1], bodies.force[b, 2]
-        # "&" not "and": numba turns boolean chains into branches
-        in_flight = (f0 == m * gravity[0]) & (f1 == m * gravity[1]) & (f2 == m * gravity[2])
-        a = 0.0 if (in_flight & (not damp_gravity)) else alpha
-        inverse_mass = 1.0 / m
-        for d in range(3):
-            f = bodies.force[b, d]
-            v = bodies.velocity[b, d]
-            fd = _damped(f, v, a)
-            v_new = v + (f + fd) * inverse_mass * dt
-            dissipated -= fd * 0.5 * (v + v_new) * dt
-            bodies.velocity[b, d] = v_new
-            bodies.position[b, d] += v_new * dt
+        e0, e1, e2 = _translate_body(
+            position,
+            velocity,
+            b,
+            force[b, 0],
+            force[b, 1],
+            force[b, 2],
+            bodies.mass[b],
+            dt,
+            alpha,
+            gravity,
+            damp_gravity,
+        )
+        dissipated = dissipated + e0 + e1 + e2
     accumulators[1] += dissipated
 
 
@@ -186,19 +241,30 @@ def rotate_bodies(bodies, dt, alpha, accumulators):
 
 @njit(cache=True, error_model="numpy")
 def place_member_spheres(bodies, spheres):
-    """World centres of member spheres; returns the largest squared displacement since rebuild."""
+    """World centres and centre velocities of member spheres; returns the largest squared
+    displacement since the last neighbour rebuild."""
     largest = 0.0
-    q = bodies.quaternion
+    q, centroid, v, w = (
+        bodies.quaternion,
+        bodies.position,
+        bodies.velocity,
+        bodies.angular_velocity,
+    )
+    first_sphere = bodies.first_sphere.view(UNSIGNED)
     offset = spheres.offset
-    x = spheres.position
+    x, u = spheres.position, spheres.velocity
     x0 = spheres.position_at_rebuild
     for b in range(bodies.mass.shape[0]):
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
-        for s in range(bodies.first_sphere[b], bodies.first_sphere[b + 1]):
+        for s in range(first_sphere[b], first_sphere[b + 1]):
             ox, oy, oz = rotate_to_world(q0, q1, q2, q3, offset[s, 0], offset[s, 1], offset[s, 2])
-            x[s, 0] = bodies.position[b, 0] + ox
-            x[s, 1] = bodies.position[b, 1] + oy
-            x[s, 2] = bodies.position[b, 2] + oz
+            x[s, 0] = centroid[b, 0] + ox
+            x[s, 1] = centroid[b, 1] + oy
+            x[s, 2] = centroid[b, 2] + oz
+            # the contact kernels read the centre's velocity: one cross product per sphere,
+            # not one per contact
+            cx, cy, cz = cross(w[b, 0], w[b, 1], w[b, 2], ox, oy, oz)
+            u[s, 0], u[s, 1], u[s, 2] = v[b, 0] + cx, v[b, 1] + cy, v[b, 2] + cz
             moved = (
                 (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
             )
@@ -219,3 +285,81 @@ def move_walls(walls, dt):
         walls.travel_since_rebuild[w] += math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) * dt
         largest = max(largest, walls.travel_since_rebuild[w])
     return largest
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def body_status(position, velocity, angular_momentum, b, lo, hi):
+    """NOT_FINITE (position, velocity or angular momentum), else LEFT_DOMAIN, else OK."""
+    # "&" and "|" on purpose: one branch per body instead of one per test
+    finite = True
+    outside = False
+    for d in range(3):
+        x = position[b, d]
+        finite &= math.isfinite(x) & math.isfinite(velocity[b, d])
+        finite &= math.isfinite(angular_momentum[b, d])
+        outside |= (x < lo[d]) | (x > hi[d])
+    if not finite:
+        return S.NOT_FINITE
+    return S.LEFT_DOMAIN if outside else S.OK
+
+
+@njit(cache=True, error_model="numpy")
+def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulators):
+    """sum_body_forces, translate_bodies, rotate_bodies, place_member_spheres and the guards
+    in one pass, for a scene of single spheres only (each body one sphere at its centroid).
+
+    The arithmetic is that of the separate stages, in the same order, so the trajectory is
+    bit-identical (tested); one pass instead of five saves reloading every body array.
+    Returns (largest squared displacement since rebuild, status, first failing body).
+    """
+    dt, alpha, gravity = params.dt, params.local_damping, params.gravity
+    lo, hi = params.domain_lo, params.domain_hi
+    sphere_of = bodies.first_sphere.view(UNSIGNED)
+    slot_start, slot_force, slot_torque = (
+        pairs.slot_start.view(UNSIGNED),
+        pairs.slot_force,
+        pairs.slot_torque,
+    )
+    wall_start, wall_force, wall_torque = (
+        wall_contacts.sphere_start.view(UNSIGNED),
+        wall_contacts.force,
+        wall_contacts.torque,
+    )
+    position, velocity, mass = bodies.position, bodies.velocity, bodies.mass
+    body_force, body_torque, w = bodies.force, bodies.torque, bodies.angular_velocity
+    x, u, x0 = spheres.position, spheres.velocity, spheres.position_at_rebuild
+    translation_loss = 0.0
+    rotation_loss = 0.0
+    largest = 0.0
+    status, bad_body = S.OK, -1
+    for b in range(mass.shape[0]):
+        s = sphere_of[b]
+        m = mass[b]
+        sx, sy, sz, t0, t1, t2 = _sphere_loads(
+            slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s
+        )
+        f0, f1, f2 = m * gravity[0] + sx, m * gravity[1] + sy, m * gravity[2] + sz
+        body_force[b, 0], body_force[b, 1], body_force[b, 2] = f0, f1, f2
+        body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = t0, t1, t2
+        e0, e1, e2 = _translate_body(
+            position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, params.damp_gravity
+        )
+        translation_loss = translation_loss + e0 + e1 + e2
+        d0, d1, d2 = (
+            _damped(t0, w[b, 0], alpha),
+            _damped(t1, w[b, 1], alpha),
+            _damped(t2, w[b, 2], alpha),
+        )
+        rotation_loss += _spin_sphere(bodies, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2)
+        # the centre is the centroid and moves with it
+        for d in range(3):
+            x[s, d] = position[b, d]
+            u[s, d] = velocity[b, d]
+        moved = (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
+        largest = max(largest, moved)
+        if status == S.OK:
+            status = body_status(position, velocity, bodies.angular_momentum, b, lo, hi)
+            bad_body = b if status != S.OK else -1
+    accumulators[1] += translation_loss
+    accumulators[1] += rotation_loss
+    return largest, status, bad_body

@@ -245,6 +245,7 @@ class Scene:
             offset=np.concatenate([x["offsets"] for x in b]),
             radius=np.concatenate([x["radii"] for x in b]),
             position=np.zeros((m, 3)),
+            velocity=np.zeros((m, 3)),
             position_at_rebuild=np.zeros((m, 3)),
             normal_stiffness=np.repeat([x["kn"] for x in b], counts).astype(np.float64),
             shear_stiffness=np.repeat([x["ks"] for x in b], counts).astype(np.float64),

@@ -33,6 +33,7 @@ Spheres = namedtuple(
         "offset",  # (m, 3) m, centre in the body frame
         "radius",  # (m,) m
         "position",  # (m, 3) m, world centre, refreshed every step
+        "velocity",  # (m, 3) m/s, velocity of the centre, v + omega x (centre - centroid)
         "position_at_rebuild",  # (m, 3) m, world centre at the last neighbour rebuild
         "normal_stiffness",  # (m,) N/m, the body's kn (combined in series per contact)
         "shear_stiffness",  # (m,) N/m
@@ -70,7 +71,7 @@ PairContacts = namedtuple(
         "slot_of_first",  # (c,) int64 the slot where pair p writes its action on sphere i
         "slot_of_second",  # (c,) int64 ... and its reaction on sphere j
         "slot_force",  # (2c, 3) N, force of one pair on one sphere
-        "slot_torque",  # (2c, 3) N m, its moment about that sphere's body centroid
+        "slot_torque",  # (2c, 3) N m, its moment about that sphere's centre
         "normal_force",  # (c,) N, magnitude (0 when not touching)
         "dashpot_force",  # (c,) N, viscous part of the normal force of the last step
         "normal_velocity",  # (c,) m/s, relative normal velocity seen by the last step
@@ -95,7 +96,7 @@ WallContacts = namedtuple(
         "normal_velocity",  # (cw,) m/s
         "shear_force",  # (cw, 3) N on the sphere, stored history
         "force",  # (cw, 3) N total force on the sphere
-        "torque",  # (cw, 3) N m, its moment about the sphere's body centroid
+        "torque",  # (cw, 3) N m, its moment about the sphere's centre
         "point",  # (cw, 3) m
         # the contact's material, combined once per neighbour rebuild (not per step)
         "normal_stiffness",  # (cw,) N/m, series kn of sphere and wall
@@ -116,6 +117,7 @@ Params = namedtuple(
         "max_overlap_ratio",  # guard: overlap / smaller radius
         "domain_lo",  # (3,) m
         "domain_hi",  # (3,) m
+        "single_spheres",  # bool: every body is one sphere at its centroid (fused body pass)
     ],
 )
 

@@ -1,0 +1,115 @@
+"""Scenes of single spheres: the fused body pass, and sphere centre velocities.
+
+* A scene whose every body is one sphere at its centroid takes ``move_single_spheres``
+  (gather, translation, spin, placement and guards in one pass); it must reproduce the
+  separate stages bit for bit.
+* The contact kernels read each sphere centre's velocity, refreshed when the bodies move;
+  a velocity set from Python between two runs must reach the contacts at the next step.
+"""
+
+import numpy as np
+import pytest
+
+from rockshear.dem.clump import ClumpTemplate
+from rockshear.dem.contact import series_stiffness
+from rockshear.dem.engine import Simulation
+from rockshear.dem.scene import Scene
+from rockshear.templates import default_templates
+from scenes import add_closed_box
+
+RHO = 2650.0
+RADIUS = 0.01
+HALF = 0.05
+
+
+def sphere_gas(n=40, seed=5):
+    """n spheres of random sizes, velocities and spins in a closed frictional box."""
+    rng = np.random.default_rng(seed)
+    scene = Scene((-HALF - 0.01,) * 3, (HALF + 0.01,) * 3)
+    add_closed_box(scene, HALF, friction=0.4)
+    lattice = np.linspace(-HALF + 1.5 * RADIUS, HALF - 1.5 * RADIUS, 4)
+    sites = np.array(np.meshgrid(lattice, lattice, lattice)).reshape(3, -1).T
+    for site in sites[rng.permutation(len(sites))[:n]]:
+        scene.add_sphere(
+            site + rng.uniform(-1e-3, 1e-3, 3),
+            RADIUS * rng.uniform(0.8, 1.2),
+            RHO,
+            normal_stiffness=1e7,
+            friction=0.5,
+            velocity=rng.normal(0.0, 0.5, 3),
+            angular_velocity=rng.normal(0.0, 20.0, 3),
+        )
+    return scene
+
+
+def run_both_ways(scene, steps, **options):
+    runs = []
+    for fused in (True, False):
+        sim = Simulation(scene, **options)
+        assert sim.params.single_spheres
+        sim.params = sim.params._replace(single_spheres=fused)
+        sim.set_wall_velocity(0, (0.0, 0.0, 0.02))  # the floor rises: wall work too
+        sim.run(steps)
+        runs.append(sim)
+    return runs
+
+
+def test_fused_pass_reproduces_the_separate_stages_bit_for_bit():
+    fused, staged = run_both_ways(
+        sphere_gas(), 30_000, local_damping=0.3, damp_gravity=False, viscous_damping=0.1
+    )
+    assert fused.contact_count()[0] > 5 and fused.contact_count()[1] > 5
+    assert fused.n_rebuilds > 1
+    for group in ("bodies", "spheres"):
+        a, b = getattr(fused, group), getattr(staged, group)
+        for field in a._fields:
+            assert np.array_equal(getattr(a, field), getattr(b, field)), f"{group}.{field}"
+    assert np.array_equal(fused.accumulators, staged.accumulators)
+    assert fused.energy() == staged.energy()
+
+
+def test_fused_pass_reports_a_body_leaving_the_domain_like_the_stages():
+    scene = Scene((-0.05,) * 3, (0.05,) * 3)
+    scene.add_sphere((0.0, 0.0, 0.0), RADIUS, RHO)
+    scene.add_sphere((0.03, 0.0, 0.0), RADIUS, RHO, velocity=(50.0, 0.0, 0.0))
+    messages = []
+    for fused in (True, False):
+        sim = Simulation(scene, gravity=(0.0, 0.0, 0.0))
+        sim.params = sim.params._replace(single_spheres=fused)
+        with pytest.raises(RuntimeError, match="body 1") as failure:
+            sim.run(10_000)
+        messages.append(str(failure.value))
+    assert "left the simulation domain" in messages[0]
+    assert messages[0] == messages[1]
+
+
+def test_only_scenes_of_centred_single_spheres_take_the_fused_pass():
+    spheres = Scene((-0.1,) * 3, (0.1,) * 3)
+    spheres.add_sphere((0.0, 0.0, 0.0), RADIUS, RHO)
+    # a one-member clump template is a sphere too (its centroid is exactly its centre)
+    spheres.add_template(ClumpTemplate("ball", np.array([[0.2, -0.1, 0.3]]), np.array([0.5])))
+    spheres.add_clump("ball", (0.05, 0.0, 0.0), 1e-6, RHO)
+    assert Simulation(spheres).params.single_spheres
+
+    mixed = Scene((-0.1,) * 3, (0.1,) * 3)
+    template = default_templates()[0]
+    mixed.add_template(template)
+    mixed.add_sphere((0.0, 0.0, 0.0), RADIUS, RHO)
+    mixed.add_clump(template.name, (0.05, 0.0, 0.0), 1e-5, RHO)
+    assert not Simulation(mixed).params.single_spheres
+
+
+def test_velocity_set_between_runs_reaches_the_contact_at_the_next_step():
+    # a sphere resting on a frictional floor is given a sliding velocity from Python: the
+    # first step's shear force must be -ks v dt (stale centre velocities would give zero)
+    scene = Scene((-0.05, -0.05, -0.01), (0.05, 0.05, 0.05))
+    scene.add_wall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 0.05, 0.05, friction=0.5)
+    scene.add_sphere((0.0, 0.0, RADIUS - 1e-6), RADIUS, RHO, friction=0.5)
+    sim = Simulation(scene, local_damping=0.0)
+    sim.run(1)
+    assert sim.wall_contacts.normal_force[0] > 0.0
+    v = 1e-3
+    sim.bodies.velocity[0] = (v, 0.0, 0.0)
+    sim.run(1)
+    ks = series_stiffness(1e8, 1e9)
+    assert sim.wall_contacts.shear_force[0, 0] == pytest.approx(-ks * v * sim.dt, rel=1e-9)
