@@ -282,6 +282,32 @@ def nearest_point_on_wall(walls, k, px, py, pz):
     return qx, qy, qz, height
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def wall_contact_geometry(c, axis_u, axis_v, normal, half_u, half_v, k, px, py, pz):
+    """(height above the plane of wall k, distance from its rectangle, unit normal from the
+    nearest point of the rectangle to (px, py, pz)).
+
+    Over the face the nearest point is the foot of the perpendicular: the distance is the
+    height and the normal the wall's, with no root and no division (the usual case). Beyond
+    an edge or a corner the nearest point is on the clamped border.
+    """
+    dx, dy, dz = px - c[k, 0], py - c[k, 1], pz - c[k, 2]
+    u = dot(dx, dy, dz, axis_u[k, 0], axis_u[k, 1], axis_u[k, 2])
+    v = dot(dx, dy, dz, axis_v[k, 0], axis_v[k, 1], axis_v[k, 2])
+    height = dot(dx, dy, dz, normal[k, 0], normal[k, 1], normal[k, 2])
+    hu, hv = half_u[k], half_v[k]
+    if (abs(u) <= hu) & (abs(v) <= hv):  # over the face
+        return height, height, normal[k, 0], normal[k, 1], normal[k, 2]
+    u = min(max(u, -hu), hu)
+    v = min(max(v, -hv), hv)
+    ex = px - (c[k, 0] + u * axis_u[k, 0] + v * axis_v[k, 0])
+    ey = py - (c[k, 1] + u * axis_u[k, 1] + v * axis_v[k, 1])
+    ez = pz - (c[k, 2] + u * axis_u[k, 2] + v * axis_v[k, 2])
+    distance = math.sqrt(ex * ex + ey * ey + ez * ez)
+    inverse = 1.0 / distance
+    return height, distance, ex * inverse, ey * inverse, ez * inverse
+
+
 @njit(cache=True, error_model="numpy")
 def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, accumulators):
     """Forces of every listed sphere-wall pair, and the loads and work of each wall.
@@ -298,6 +324,8 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
     wall_force[:, :] = 0.0
     wall_moment[:, :] = 0.0
     wall_centre, wall_velocity = walls.centre, walls.velocity
+    axis_u, axis_v, wall_normal = walls.axis_u, walls.axis_v, walls.normal
+    half_u, half_v = walls.half_u, walls.half_v
     x, radius, body = spheres.position, spheres.radius, spheres.body.view(UNSIGNED)
     contact_kn, contact_ks, contact_friction = (
         contacts.normal_stiffness,
@@ -319,13 +347,13 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
     for k in range(n_contacts):
         s = sphere_of[k]
         w = wall_of[k]
-        qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
-        dx, dy, dz = x[s, 0] - qx, x[s, 1] - qy, x[s, 2] - qz
-        distance_sq = dx * dx + dy * dy + dz * dz
+        height, distance, nx, ny, nz = wall_contact_geometry(
+            wall_centre, axis_u, axis_v, wall_normal, half_u, half_v, w, x[s, 0], x[s, 1], x[s, 2]
+        )
         r = radius[s]
         ks = contact_ks[k]
         # "|" on purpose: numba turns an "or" chain into branches
-        if (height <= 0.0) | (distance_sq >= r * r) | (distance_sq == 0.0):
+        if (height <= 0.0) | (distance >= r):
             if _was_touching(normal_force, dashpot_force, fs, k):
                 friction_work += _open_contact(fs, force, normal_force, k, ks)
                 viscous_work += _dashpot_work(
@@ -335,12 +363,9 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
                 for d in range(3):
                     torque[k, d] = 0.0
             continue
-        distance = math.sqrt(distance_sq)
         overlap = r - distance
         if overlap > overlap_limit * r and bad_contact < 0:
             bad_contact = k
-        inverse_distance = 1.0 / distance  # one division, not three
-        nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
         arm = r - 0.5 * overlap
         cx, cy, cz = x[s, 0] - arm * nx, x[s, 1] - arm * ny, x[s, 2] - arm * nz
         b = body[s]

@@ -39,9 +39,9 @@ from numba import njit
 
 from . import state as S
 from .contact import (
-    nearest_point_on_wall,
     sphere_sphere_forces,
     sphere_wall_forces,
+    wall_contact_geometry,
 )
 from .integrate import (
     body_status,
@@ -148,10 +148,12 @@ def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts
             energy += 0.5 * pairs.normal_stiffness[p] * overlap * overlap
         if pairs.normal_force[p] != 0.0:
             energy += (fs[0] ** 2 + fs[1] ** 2 + fs[2] ** 2) / (2.0 * pairs.shear_stiffness[p])
+    c, u, v, normal = walls.centre, walls.axis_u, walls.axis_v, walls.normal
     for k in range(n_wall_contacts):
         s, w = wall_contacts.sphere[k], wall_contacts.wall[k]
-        qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
-        distance = math.sqrt((x[s, 0] - qx) ** 2 + (x[s, 1] - qy) ** 2 + (x[s, 2] - qz) ** 2)
+        height, distance, _, _, _ = wall_contact_geometry(
+            c, u, v, normal, walls.half_u, walls.half_v, w, x[s, 0], x[s, 1], x[s, 2]
+        )
         overlap = spheres.radius[s] - distance
         if height > 0.0 and overlap > 0.0:
             energy += 0.5 * wall_contacts.normal_stiffness[k] * overlap * overlap
