@@ -5,6 +5,8 @@
   separate stages bit for bit.
 * The contact kernels read each sphere centre's velocity, refreshed when the bodies move;
   a velocity set from Python between two runs must reach the contacts at the next step.
+* A single sphere's orientation is advanced only when tracked (off by default, as in PFC);
+  tracked, it turns by omega t; untracked or not, the motion is the same to the bit.
 """
 
 import numpy as np
@@ -54,9 +56,15 @@ def run_both_ways(scene, steps, **options):
     return runs
 
 
-def test_fused_pass_reproduces_the_separate_stages_bit_for_bit():
+@pytest.mark.parametrize("track", [False, True])
+def test_fused_pass_reproduces_the_separate_stages_bit_for_bit(track):
     fused, staged = run_both_ways(
-        sphere_gas(), 30_000, local_damping=0.3, damp_gravity=False, viscous_damping=0.1
+        sphere_gas(),
+        30_000,
+        local_damping=0.3,
+        damp_gravity=False,
+        viscous_damping=0.1,
+        track_sphere_orientation=track,
     )
     assert fused.contact_count()[0] > 5 and fused.contact_count()[1] > 5
     assert fused.n_rebuilds > 1
@@ -113,3 +121,31 @@ def test_velocity_set_between_runs_reaches_the_contact_at_the_next_step():
     sim.run(1)
     ks = series_stiffness(1e8, 1e9)
     assert sim.wall_contacts.shear_force[0, 0] == pytest.approx(-ks * v * sim.dt, rel=1e-9)
+
+
+def test_tracked_orientation_of_a_spinning_sphere_turns_by_omega_t():
+    omega, axis = 30.0, np.array([2.0, -1.0, 2.0]) / 3.0
+    scene = Scene((-0.05,) * 3, (0.05,) * 3)
+    scene.add_sphere((0.0, 0.0, 0.0), RADIUS, RHO, angular_velocity=omega * axis)
+    sim = Simulation(scene, gravity=(0.0, 0.0, 0.0), track_sphere_orientation=True)
+    sim.run(20_000)
+    q = sim.bodies.quaternion[0]
+    # q = (cos(a/2), sin(a/2) axis) with a = omega t; the first-order update turns each step
+    # by 2 atan(omega dt / 2), i.e. a relative error (omega dt)^2 / 12 ~ 1e-9 here
+    angle = omega * sim.time
+    expected = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+    np.testing.assert_allclose(q, expected, atol=1e-8)
+
+
+def test_untracked_orientation_stays_put_and_changes_no_motion():
+    runs = []
+    for track in (False, True):
+        sim = Simulation(sphere_gas(), local_damping=0.3, track_sphere_orientation=track)
+        sim.run(20_000)
+        runs.append(sim)
+    untracked, tracked = runs
+    assert np.array_equal(untracked.bodies.quaternion[:, 0], np.ones(40))
+    assert not np.array_equal(tracked.bodies.quaternion, untracked.bodies.quaternion)
+    # a sphere's orientation enters no force: the motion is the same to the bit
+    for field in ("position", "velocity", "angular_momentum", "angular_velocity"):
+        assert np.array_equal(getattr(untracked.bodies, field), getattr(tracked.bodies, field))

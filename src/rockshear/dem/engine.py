@@ -117,7 +117,9 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
             translate_bodies(
                 bodies, dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
             )
-            rotate_bodies(bodies, dt, params.local_damping, accumulators)
+            rotate_bodies(
+                bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
+            )
             largest_sq = place_member_spheres(bodies, spheres)
             status, body = _check_bodies(bodies, params.domain_lo, params.domain_hi)
         wall_travel = move_walls(walls, dt)
@@ -189,7 +191,9 @@ class Simulation:
     ``gravity`` m/s^2, ``local_damping`` alpha (PFC default 0.7), ``damp_gravity`` whether
     a body in free flight is damped too (PFC: yes; deposition: no), ``viscous_damping`` the
     critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.1 x mean radius),
-    ``max_overlap_ratio`` the guard on overlap / smaller radius.
+    ``max_overlap_ratio`` the guard on overlap / smaller radius, ``track_sphere_orientation``
+    whether single spheres' quaternions are advanced (PFC's orientation tracking, off by
+    default: a sphere's orientation enters no force; clumps are always tracked).
     """
 
     def __init__(
@@ -203,6 +207,7 @@ class Simulation:
         skin=None,
         time_step_safety=0.5,
         max_overlap_ratio=0.5,
+        track_sphere_orientation=False,
     ):
         self.scene = scene
         self.bodies, self.spheres, self.walls = scene.build()
@@ -239,6 +244,7 @@ class Simulation:
             domain_lo=np.asarray(scene.domain_lo, dtype=np.float64),
             domain_hi=np.asarray(scene.domain_hi, dtype=np.float64),
             single_spheres=self._only_single_spheres(),
+            track_sphere_orientation=bool(track_sphere_orientation),
         )
         m = self.spheres.radius.shape[0]
         self.pairs = S.empty_pair_contacts(m, 8 * m + 64)

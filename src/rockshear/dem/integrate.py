@@ -140,8 +140,8 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     as usual, so the damping still vanishes at equilibrium.
     """
     dissipated = 0.0
-    force, position, velocity = bodies.force, bodies.position, bodies.velocity
-    for b in range(bodies.mass.shape[0]):
+    force, position, velocity, mass = bodies.force, bodies.position, bodies.velocity, bodies.mass
+    for b in range(mass.shape[0]):
         e0, e1, e2 = _translate_body(
             position,
             velocity,
@@ -149,7 +149,7 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
             force[b, 0],
             force[b, 1],
             force[b, 2],
-            bodies.mass[b],
+            mass[b],
             dt,
             alpha,
             gravity,
@@ -160,17 +160,20 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2):
-    """A single sphere: isotropic inertia, so omega = L / I exactly; its orientation only
-    labels the body (it moves no member), advanced to first order. Returns the damping loss."""
-    L, w, q = bodies.angular_momentum, bodies.angular_velocity, bodies.quaternion
-    inverse = 1.0 / bodies.principal_inertia[b, 0]
+def _spin_sphere(L, w, q, inertia, b, dt, t0, t1, t2, d0, d1, d2, track_orientation):
+    """A single sphere: isotropic inertia, so omega = L / I exactly. Its orientation moves no
+    member and enters no force, so it is advanced (to first order) only when tracked, as
+    with PFC's orientation tracking; otherwise it stays as built. Returns the damping loss.
+    (Arrays, not the Bodies record: a record field read inside a loop costs a reference.)"""
+    inverse = 1.0 / inertia[b, 0]
     L[b, 0] += dt * t0
     L[b, 1] += dt * t1
     L[b, 2] += dt * t2
     n0, n1, n2 = L[b, 0] * inverse, L[b, 1] * inverse, L[b, 2] * inverse
     dissipated = -(d0 * (w[b, 0] + n0) + d1 * (w[b, 1] + n1) + d2 * (w[b, 2] + n2)) * 0.5 * dt
     w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
+    if not track_orientation:
+        return dissipated
     # dq/dt = 1/2 (0, omega_world) q
     q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
     h = 0.5 * dt
@@ -184,22 +187,25 @@ def _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2):
 
 
 @njit(cache=True, error_model="numpy")
-def rotate_bodies(bodies, dt, alpha, accumulators):
+def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
     dissipated = 0.0
     q = bodies.quaternion
     inertia = bodies.principal_inertia
     L = bodies.angular_momentum
     w = bodies.angular_velocity
+    torque, first_sphere = bodies.torque, bodies.first_sphere.view(UNSIGNED)
     for b in range(bodies.mass.shape[0]):
-        t0 = bodies.torque[b, 0]
-        t1 = bodies.torque[b, 1]
-        t2 = bodies.torque[b, 2]
+        t0 = torque[b, 0]
+        t1 = torque[b, 1]
+        t2 = torque[b, 2]
         d0 = _damped(t0, w[b, 0], alpha)
         d1 = _damped(t1, w[b, 1], alpha)
         d2 = _damped(t2, w[b, 2], alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
-        if bodies.first_sphere[b + 1] - bodies.first_sphere[b] == 1:
-            dissipated += _spin_sphere(bodies, b, dt, t0, t1, t2, d0, d1, d2)
+        if first_sphere[b + 1] - first_sphere[b] == 1:
+            dissipated += _spin_sphere(
+                L, w, q, inertia, b, dt, t0, t1, t2, d0, d1, d2, track_sphere_orientation
+            )
             continue
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         # reciprocals once: divisions and square roots sit on the critical path of each body
@@ -313,7 +319,8 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     Returns (largest squared displacement since rebuild, status, first failing body).
     """
     dt, alpha, gravity = params.dt, params.local_damping, params.gravity
-    lo, hi = params.domain_lo, params.domain_hi
+    lo, hi, damp_gravity = params.domain_lo, params.domain_hi, params.damp_gravity
+    track_orientation = params.track_sphere_orientation
     sphere_of = bodies.first_sphere.view(UNSIGNED)
     slot_start, slot_force, slot_torque = (
         pairs.slot_start.view(UNSIGNED),
@@ -326,7 +333,13 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
         wall_contacts.torque,
     )
     position, velocity, mass = bodies.position, bodies.velocity, bodies.mass
-    body_force, body_torque, w = bodies.force, bodies.torque, bodies.angular_velocity
+    body_force, body_torque = bodies.force, bodies.torque
+    L, w, q, inertia = (
+        bodies.angular_momentum,
+        bodies.angular_velocity,
+        bodies.quaternion,
+        bodies.principal_inertia,
+    )
     x, u, x0 = spheres.position, spheres.velocity, spheres.position_at_rebuild
     translation_loss = 0.0
     rotation_loss = 0.0
@@ -342,7 +355,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
         body_force[b, 0], body_force[b, 1], body_force[b, 2] = f0, f1, f2
         body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = t0, t1, t2
         e0, e1, e2 = _translate_body(
-            position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, params.damp_gravity
+            position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, damp_gravity
         )
         translation_loss = translation_loss + e0 + e1 + e2
         d0, d1, d2 = (
@@ -350,7 +363,9 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
             _damped(t1, w[b, 1], alpha),
             _damped(t2, w[b, 2], alpha),
         )
-        rotation_loss += _spin_sphere(bodies, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2)
+        rotation_loss += _spin_sphere(
+            L, w, q, inertia, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2, track_orientation
+        )
         # the centre is the centroid and moves with it
         for d in range(3):
             x[s, d] = position[b, d]
@@ -358,7 +373,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
         moved = (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
         largest = max(largest, moved)
         if status == S.OK:
-            status = body_status(position, velocity, bodies.angular_momentum, b, lo, hi)
+            status = body_status(position, velocity, L, b, lo, hi)
             bad_body = b if status != S.OK else -1
     accumulators[1] += translation_loss
     accumulators[1] += rotation_loss

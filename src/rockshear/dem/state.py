@@ -118,6 +118,7 @@ Params = namedtuple(
         "domain_lo",  # (3,) m
         "domain_hi",  # (3,) m
         "single_spheres",  # bool: every body is one sphere at its centroid (fused body pass)
+        "track_sphere_orientation",  # bool: advance single spheres' quaternions
     ],
 )
 
