@@ -100,10 +100,11 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _damped(force, velocity, alpha):
-    """Local damping force -alpha |F| sign(v) of one degree of freedom (branch-free: the sign
-    of a velocity near rest is unpredictable)."""
-    sign = (velocity > 0.0) * 1.0 - (velocity < 0.0) * 1.0
-    return -alpha * abs(force) * sign
+    """Local damping force -alpha |F| sign(v) of one degree of freedom (sign(0) = 0). Written
+    as a copysign and a select, which compile without a branch: the sign of a velocity near
+    rest is unpredictable."""
+    magnitude = alpha * abs(force)
+    return -math.copysign(magnitude, velocity) if velocity != 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
