@@ -3,6 +3,7 @@
 * The stored shear force is turned into the new tangent plane with its magnitude kept;
   the rescale |F| / |projection| uses a series for small tilts and the exact root beyond.
 * A frictionless contact (mu Fn = 0) skips the Coulomb cap: no shear force, no slip work.
+* Local damping is -alpha |F| sign(v), zero at rest.
 * Quaternions are renormalised with a series for 1 / sqrt(|q|^2) near unit length.
 * Each listed contact holds its combined material (series kn and ks, min mu), set at the
   neighbour rebuild; changing the particles' friction reaches the contacts at the next step.
@@ -21,6 +22,7 @@ from rockshear.dem.contact import (
     turn_into_tangent_plane,
 )
 from rockshear.dem.engine import Simulation
+from rockshear.dem.integrate import _damped
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import inverse_norm
 
@@ -124,3 +126,12 @@ def test_changed_friction_reaches_the_listed_contacts_at_the_next_step():
     assert sim.n_rebuilds == rebuilds + 1
     assert sim.pairs.friction[0] == 0.45
     assert np.all(sim.wall_contacts.friction[:n_w] == 0.45)
+
+
+@pytest.mark.parametrize(
+    "force, velocity, expected",
+    [(2.0, 0.3, -1.4), (2.0, -0.3, 1.4), (-2.0, 0.3, -1.4), (-2.0, -1e-300, 1.4), (5.0, 0.0, 0.0)],
+)
+def test_local_damping_opposes_the_velocity_with_alpha_times_the_force(force, velocity, expected):
+    # F_d = -alpha |F| sign(v), alpha = 0.7, and no damping force at rest (sign(0) = 0)
+    assert _damped(force, velocity, 0.7) == expected
