@@ -46,6 +46,15 @@ def test_bench_spheres_has_one_member_per_body(cache_env):
     assert report["spheres"] == report["bodies"] == 40
 
 
+def test_bench_repeats_the_same_work_and_reports_the_median(cache_env):
+    report = json.loads(_bench(cache_env, "--json", "--repeat", "3"))
+    assert report["repeats"] == 3 and len(report["wall_s_all"]) == 3
+    assert report["wall_s"] == sorted(report["wall_s_all"])[1]
+    assert report["sphere_steps_per_s"] == pytest.approx(
+        report["steps"] * report["spheres"] / report["wall_s"]
+    )
+
+
 def test_bench_rejects_unknown_particle_kind():
     command = [sys.executable, "-m", "rockshear.cli", "bench", "--particles", "cubes"]
     result = subprocess.run(command, capture_output=True, text=True)

@@ -100,15 +100,23 @@ def deposit_and_compact(sim, box, walls, progress):
     progress(f"packing ready at t = {sim.time:.3f} s, {sim.step} steps")
 
 
-def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS):
+def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS, repeat=1):
+    """Time ``steps`` steps ``repeat`` times, each from the same state (so each repetition
+    does exactly the same work) and report the median repetition: on a shared machine the
+    median of several is the figure, a single run may land in a burst of other load."""
     sim, box, walls = dense_packing(particles, progress, n_parents)
     for name in MOVING_WITH_UPPER_BOX:
         sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
     sim.run(1)  # compile (or load the cache) outside the timing
+    start_state = sim.state_arrays()
     rebuilds = sim.n_rebuilds
-    start = time.perf_counter()
-    sim.run(steps)
-    wall_s = time.perf_counter() - start
+    times = []
+    for _ in range(repeat):
+        sim.restore_state(start_state)
+        start = time.perf_counter()
+        sim.run(steps)
+        times.append(time.perf_counter() - start)
+    wall_s = float(np.median(times))
     n_spheres = int(sim.spheres.radius.shape[0])
     n_bodies = int(sim.bodies.mass.shape[0])
     pair_contacts, wall_contacts = sim.contact_count()
@@ -118,7 +126,9 @@ def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_P
         "spheres": n_spheres,
         "steps": int(steps),
         "dt": sim.dt,
+        "repeats": int(repeat),
         "wall_s": wall_s,
+        "wall_s_all": times,
         "steps_per_s": steps / wall_s,
         "sphere_steps_per_s": steps * n_spheres / wall_s,
         "body_steps_per_s": steps * n_bodies / wall_s,
@@ -134,7 +144,8 @@ def format_report(r):
         [
             f"rockshear bench ({r['particles']}): {r['bodies']} bodies, {r['spheres']} spheres",
             f"  dt                  {r['dt']:.3e} s",
-            f"  steps               {r['steps']} in {r['wall_s']:.2f} s ({r['steps_per_s']:.0f}/s)",
+            f"  steps               {r['steps']} in {r['wall_s']:.2f} s ({r['steps_per_s']:.0f}/s)"
+            + (f", median of {r['repeats']}" if r["repeats"] > 1 else ""),
             f"  sphere-steps/s      {r['sphere_steps_per_s']:.3e}",
             f"  body-steps/s        {r['body_steps_per_s']:.3e}",
             f"  contacts/sphere     {r['contacts_per_sphere']:.2f}",
@@ -143,11 +154,11 @@ def format_report(r):
     )
 
 
-def main(particles, steps, as_json, n_parents=N_PARENTS):
+def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1):
     import sys
 
     def progress(message):
         print(message, file=sys.stderr)
 
-    result = run_benchmark(particles, steps, progress, n_parents)
+    result = run_benchmark(particles, steps, progress, n_parents, repeat)
     print(json.dumps(result) if as_json else format_report(result))

@@ -2,7 +2,7 @@
 
 rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
 rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
-rockshear bench [--particles clumps|spheres] [--steps N] [--json]
+rockshear bench [--particles clumps|spheres] [--steps N] [--repeat N] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
 rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
 """
@@ -59,6 +59,12 @@ def build_parser():
     bench.add_argument(
         "--parents", type=_positive_int, default=700, help="number of particles (default 700)"
     )
+    bench.add_argument(
+        "--repeat",
+        type=_positive_int,
+        default=1,
+        help="time the steps N times from the same state, report the median (default 1)",
+    )
     export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
     export.add_argument("run", help="run netCDF file")
     export.add_argument("-o", "--output", help="output folder (default: RUN_vtk next to RUN)")
@@ -91,7 +97,7 @@ def _run(args):
     if args.command == "bench":
         from .bench import main as bench_main
 
-        bench_main(args.particles, args.steps, args.json, args.parents)
+        bench_main(args.particles, args.steps, args.json, args.parents, args.repeat)
         return 0
     if args.command == "export-vtk":
         from pathlib import Path
