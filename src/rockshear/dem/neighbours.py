@@ -59,6 +59,7 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
     """
     x = spheres.position
     radius = spheres.radius
+    body = spheres.body  # bound here: a record field read in the loop costs a reference
     m = x.shape[0]
     reach = 2.0 * radius.max() + skin
     shape = np.empty(3, np.int64)
@@ -81,7 +82,7 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
                 column = (ax * shape[1] + ay) * shape[2]
                 for k in range(cell_start[column + z_lo], cell_start[column + z_hi + 1]):
                     j = order[k]
-                    if j <= i or spheres.body[j] == spheres.body[i]:
+                    if j <= i or body[j] == body[i]:
                         continue
                     cutoff = radius[i] + radius[j] + skin
                     dx = x[i, 0] - x[j, 0]
