@@ -42,9 +42,23 @@ def _add_loads(loads, forces, torques, start, stop):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sphere_loads(slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s):
+def _load_arrays(pairs, wall_contacts):
+    """What _sphere_loads reads, bound once before a body loop (index arrays unsigned)."""
+    return (
+        pairs.slot_start.view(UNSIGNED),
+        pairs.slot_force,
+        pairs.slot_torque,
+        wall_contacts.sphere_start.view(UNSIGNED),
+        wall_contacts.force,
+        wall_contacts.torque,
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _sphere_loads(arrays, s):
     """Force on sphere s and its moment about the sphere's centre: its pair slots, then its
-    wall contacts, in order."""
+    wall contacts, in order (``arrays`` from _load_arrays)."""
+    slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque = arrays
     loads = _add_loads(
         (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), slot_force, slot_torque, slot_start[s], slot_start[s + 1]
     )
@@ -68,24 +82,13 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
         bodies.torque,
     )
     x = spheres.position
-    slot_start, slot_force, slot_torque = (
-        pairs.slot_start.view(UNSIGNED),
-        pairs.slot_force,
-        pairs.slot_torque,
-    )
-    wall_start, wall_force, wall_torque = (
-        wall_contacts.sphere_start.view(UNSIGNED),
-        wall_contacts.force,
-        wall_contacts.torque,
-    )
+    load_arrays = _load_arrays(pairs, wall_contacts)
     for b in range(mass.shape[0]):
         m = mass[b]
         fx, fy, fz = m * gravity[0], m * gravity[1], m * gravity[2]
         tx, ty, tz = 0.0, 0.0, 0.0
         for s in range(first_sphere[b], first_sphere[b + 1]):
-            sx, sy, sz, mx, my, mz = _sphere_loads(
-                slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s
-            )
+            sx, sy, sz, mx, my, mz = _sphere_loads(load_arrays, s)
             ox, oy, oz = (
                 x[s, 0] - position[b, 0],
                 x[s, 1] - position[b, 1],
@@ -323,16 +326,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     lo, hi, damp_gravity = params.domain_lo, params.domain_hi, params.damp_gravity
     track_orientation = params.track_sphere_orientation
     sphere_of = bodies.first_sphere.view(UNSIGNED)
-    slot_start, slot_force, slot_torque = (
-        pairs.slot_start.view(UNSIGNED),
-        pairs.slot_force,
-        pairs.slot_torque,
-    )
-    wall_start, wall_force, wall_torque = (
-        wall_contacts.sphere_start.view(UNSIGNED),
-        wall_contacts.force,
-        wall_contacts.torque,
-    )
+    load_arrays = _load_arrays(pairs, wall_contacts)
     position, velocity, mass = bodies.position, bodies.velocity, bodies.mass
     body_force, body_torque = bodies.force, bodies.torque
     L, w, q, inertia = (
@@ -349,9 +343,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     for b in range(mass.shape[0]):
         s = sphere_of[b]
         m = mass[b]
-        sx, sy, sz, t0, t1, t2 = _sphere_loads(
-            slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque, s
-        )
+        sx, sy, sz, t0, t1, t2 = _sphere_loads(load_arrays, s)
         f0, f1, f2 = m * gravity[0] + sx, m * gravity[1] + sy, m * gravity[2] + sz
         body_force[b, 0], body_force[b, 1], body_force[b, 2] = f0, f1, f2
         body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = t0, t1, t2
