@@ -267,22 +267,6 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def nearest_point_on_wall(walls, k, px, py, pz):
-    """Nearest point of the rectangle k to (px, py, pz) and the signed normal distance."""
-    c = walls.centre
-    dx, dy, dz = px - c[k, 0], py - c[k, 1], pz - c[k, 2]
-    u = dot(dx, dy, dz, walls.axis_u[k, 0], walls.axis_u[k, 1], walls.axis_u[k, 2])
-    v = dot(dx, dy, dz, walls.axis_v[k, 0], walls.axis_v[k, 1], walls.axis_v[k, 2])
-    height = dot(dx, dy, dz, walls.normal[k, 0], walls.normal[k, 1], walls.normal[k, 2])
-    u = min(max(u, -walls.half_u[k]), walls.half_u[k])
-    v = min(max(v, -walls.half_v[k]), walls.half_v[k])
-    qx = c[k, 0] + u * walls.axis_u[k, 0] + v * walls.axis_v[k, 0]
-    qy = c[k, 1] + u * walls.axis_u[k, 1] + v * walls.axis_v[k, 1]
-    qz = c[k, 2] + u * walls.axis_u[k, 2] + v * walls.axis_v[k, 2]
-    return qx, qy, qz, height
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def wall_contact_geometry(c, axis_u, axis_v, normal, half_u, half_v, k, px, py, pz):
     """(height above the plane of wall k, distance from its rectangle, unit normal from the
     nearest point of the rectangle to (px, py, pz)).

@@ -111,6 +111,12 @@ def _damped(force, velocity, alpha):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _damped_torque(t0, t1, t2, w, b, alpha):
+    """Local damping moments of body b against its spin w[b], per component."""
+    return _damped(t0, w[b, 0], alpha), _damped(t1, w[b, 1], alpha), _damped(t2, w[b, 2], alpha)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _leapfrog(force, velocity, alpha, inverse_mass, dt):
     """One damped leapfrog update of one degree of freedom: (new velocity, damping loss)."""
     damping = _damped(force, velocity, alpha)
@@ -202,9 +208,7 @@ def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
         t0 = torque[b, 0]
         t1 = torque[b, 1]
         t2 = torque[b, 2]
-        d0 = _damped(t0, w[b, 0], alpha)
-        d1 = _damped(t1, w[b, 1], alpha)
-        d2 = _damped(t2, w[b, 2], alpha)
+        d0, d1, d2 = _damped_torque(t0, t1, t2, w, b, alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
         if first_sphere[b + 1] - first_sphere[b] == 1:
             dissipated += _spin_sphere(
@@ -351,11 +355,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
             position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, damp_gravity
         )
         translation_loss = translation_loss + e0 + e1 + e2
-        d0, d1, d2 = (
-            _damped(t0, w[b, 0], alpha),
-            _damped(t1, w[b, 1], alpha),
-            _damped(t2, w[b, 2], alpha),
-        )
+        d0, d1, d2 = _damped_torque(t0, t1, t2, w, b, alpha)
         rotation_loss += _spin_sphere(
             L, w, q, inertia, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2, track_orientation
         )

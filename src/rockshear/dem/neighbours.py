@@ -11,12 +11,10 @@ Rebuilding carries each surviving pair's stored shear force over (contact histor
 combines the two spheres' stiffnesses and friction of every listed pair.
 """
 
-import math
-
 import numpy as np
 from numba import njit
 
-from .contact import nearest_point_on_wall, series_stiffness
+from .contact import series_stiffness, wall_contact_geometry
 
 
 @njit(cache=True, error_model="numpy")
@@ -102,19 +100,21 @@ def find_wall_contacts(spheres, walls, skin, capacity):
     """Sphere-wall candidates (within r + skin, centre on the wall's side), sorted by sphere."""
     x = spheres.position
     m = x.shape[0]
+    c, u, v, normal = walls.centre, walls.axis_u, walls.axis_v, walls.normal
     sphere = np.empty(capacity, np.int64)
     wall = np.empty(capacity, np.int64)
     sphere_start = np.zeros(m + 1, np.int64)
     n = 0
     for s in range(m):
         sphere_start[s] = min(n, capacity)
-        for w in range(walls.centre.shape[0]):
-            qx, qy, qz, height = nearest_point_on_wall(walls, w, x[s, 0], x[s, 1], x[s, 2])
-            cutoff = spheres.radius[s] + skin
+        for w in range(c.shape[0]):
+            height, d, _, _, _ = wall_contact_geometry(
+                c, u, v, normal, walls.half_u, walls.half_v, w, x[s, 0], x[s, 1], x[s, 2]
+            )
             if height <= -skin:
                 continue
-            d = math.sqrt((x[s, 0] - qx) ** 2 + (x[s, 1] - qy) ** 2 + (x[s, 2] - qz) ** 2)
-            if d < cutoff:
+            # behind the face d is the (negative) height, which is within the skin here
+            if d < spheres.radius[s] + skin:
                 if n < capacity:
                     sphere[n] = s
                     wall[n] = w
