@@ -14,7 +14,13 @@ Symbols (per contact between sphere i and partner j, n the unit normal from j to
   relative to the body centroid) plus omega x (-arm_i n). The moment written per contact
   is about the sphere centre, -arm_i n x Fs; the gather adds o x F per sphere.
 
-Energy bookkeeping done here (see engine.energy_terms for the balance):
+The pair loop is vectorised by LLVM (four pairs per instruction with AVX2): it has no branch
+on the contact state (every listed pair computes a force and an open one keeps zeros), it
+is compiled with numba's noalias flag (noalias.py), the contacts' vectors are column-major
+and the per-pair energies are summed after the loop. Each pair writes its action and
+reaction into slot rows of its own, which bodies gather in a fixed order.
+
+Energy bookkeeping done here (Simulation.energy closes the balance):
 - friction: work of slip  -<Fs> . du_slip  with du_slip = (Fs_capped - Fs_trial) / Ks,
   plus the shear spring energy |Fs|^2/(2 Ks) left when a contact opens;
 - viscous: the dashpot work  -(Fn - Kn delta) <v_n> dt, booked one step later when the
@@ -26,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .noalias import NoAliasCompiler
 from .vector import cross, dot
 
 # Index arrays are read through unsigned views in the hot loops: numba then skips the
@@ -152,65 +159,89 @@ def _was_touching(normal_force, dashpot_force, shear_force, k):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _write_slot(slot_force, slot_torque, slot, fx, fy, fz, arm, mx, my, mz):
-    """A force on a sphere and its moment -arm (n x Fs) about the sphere's centre, the
-    contact point lying arm behind the centre along n (the normal force has no arm)."""
-    slot_force[slot, 0], slot_force[slot, 1], slot_force[slot, 2] = fx, fy, fz
-    slot_torque[slot, 0], slot_torque[slot, 1], slot_torque[slot, 2] = (
-        -arm * mx,
-        -arm * my,
-        -arm * mz,
-    )
+def _columns(a, start=0, stop=None):
+    """The three columns of rows start:stop of an (n, 3) array, each contiguous when a is
+    column-major (columns are taken before rows: numba then knows they are contiguous)."""
+    return a[:, 0][start:stop], a[:, 1][start:stop], a[:, 2][start:stop]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _row(columns, k):
+    return columns[0][k], columns[1][k], columns[2][k]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _set_row(columns, k, vx, vy, vz):
+    columns[0][k], columns[1][k], columns[2][k] = vx, vy, vz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _vector(flat, k):
+    """Row k of an (n, 3) array seen flat, as (n * 3,): a row starts at the constant stride
+    3 k (2-D indexing multiplies by the row length read at run time, a slow vector multiply
+    in the vectorised loop)."""
+    return flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _centre_gap(x, radius, i, j):
+    """(x_i - x_j, its squared length, r_i + r_j) of spheres i and j (x seen flat)."""
+    xi, yi, zi = _vector(x, i)
+    xj, yj, zj = _vector(x, j)
+    dx, dy, dz = xi - xj, yi - yj, zi - zj
+    return dx, dy, dz, dx * dx + dy * dy + dz * dz, radius[i] + radius[j]
 
 
 @njit(cache=True, error_model="numpy")
-def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
-    """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1.
+def _first_excessive_pair(x, radius, first, second, n_pairs, overlap_limit):
+    """The first touching pair whose overlap exceeds the limit (same arithmetic as the loop)."""
+    for p in range(n_pairs):
+        i, j = first[p], second[p]
+        _, _, _, distance_sq, reach = _centre_gap(x, radius, i, j)
+        overlap = reach - math.sqrt(distance_sq)
+        if distance_sq < reach * reach and overlap > overlap_limit * min(radius[i], radius[j]):
+            return p
+    return -1
 
-    Every array is bound to a local name before the loop: reading a record field inside the
-    loop made numba take a reference (an atomic incref/decref call) per pair.
+
+@njit(cache=True, error_model="numpy", inline="always")
+def ordered_sum(values, n):
+    """Sum of values[:n] in a fixed order, four running sums at a time (no serial chain of
+    additions, and the same bits on every run)."""
+    a0 = a1 = a2 = a3 = 0.0
+    m = n - n % 4
+    for k in range(0, m, 4):
+        a0 += values[k]
+        a1 += values[k + 1]
+        a2 += values[k + 2]
+        a3 += values[k + 3]
+    for k in range(m, n):
+        a0 += values[k]
+    return (a0 + a1) + (a2 + a3)
+
+
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+def _pair_force_loop(spheres_in, spin, mass, material, history, out, dt, beta, limit, n_pairs):
+    """The force of every listed pair, written without branches on the contact state so that
+    LLVM vectorises the loop (four pairs at a time with AVX2): every pair computes a force,
+    and an open one then keeps zeros. Returns the number of excessive overlaps.
+
+    Its arguments are tuples of distinct arrays (see noalias.py). The contacts' vectors are
+    passed as column tuples, each column contiguous; the spheres' and bodies' as flat arrays.
     """
-    dt = params.dt
-    beta = params.viscous_damping
-    overlap_limit = params.max_overlap_ratio
-    bad_pair = -1
-    x, radius, body = spheres.position, spheres.radius, spheres.body.view(UNSIGNED)
-    pair_kn, pair_ks, pair_friction = pairs.normal_stiffness, pairs.shear_stiffness, pairs.friction
-    u, spin, mass = spheres.velocity, bodies.angular_velocity, bodies.mass
-    first, second = pairs.first.view(UNSIGNED), pairs.second.view(UNSIGNED)
-    fs, force, point, normal_force = pairs.shear_force, pairs.force, pairs.point, pairs.normal_force
-    dashpot_force, normal_velocity = pairs.dashpot_force, pairs.normal_velocity
-    slot_of_first = pairs.slot_of_first.view(UNSIGNED)
-    slot_of_second = pairs.slot_of_second.view(UNSIGNED)
-    slot_force, slot_torque = pairs.slot_force, pairs.slot_torque
-    friction_work = 0.0
-    viscous_work = 0.0
+    x, radius, body, u = spheres_in
+    pair_kn, pair_ks, pair_friction, first, second = material
+    fs, normal_force, dashpot_force, normal_velocity = history
+    force, point, force_i, force_j, torque_i, torque_j, friction_work, viscous_work = out
+    excessive = 0
     for p in range(n_pairs):
         i = first[p]
         j = second[p]
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        dz = x[i, 2] - x[j, 2]
-        distance_sq = dx * dx + dy * dy + dz * dz
-        reach = radius[i] + radius[j]
-        if distance_sq >= reach * reach:
-            if _was_touching(normal_force, dashpot_force, fs, p):
-                # the shear spring's energy is lost when the contact opens
-                ks = pair_ks[p]
-                friction_work += _open_contact(fs, force, normal_force, p, ks)
-                viscous_work += _dashpot_work(
-                    dashpot_force, normal_velocity, p, normal_velocity[p], dt
-                )
-                dashpot_force[p] = 0.0
-                for slot in (slot_of_first[p], slot_of_second[p]):
-                    for d in range(3):
-                        slot_force[slot, d] = 0.0
-                        slot_torque[slot, d] = 0.0
-            continue
+        dx, dy, dz, distance_sq, reach = _centre_gap(x, radius, i, j)
+        touching = distance_sq < reach * reach
         distance = math.sqrt(distance_sq)
         overlap = reach - distance
-        if overlap > overlap_limit * min(radius[i], radius[j]) and bad_pair < 0:
-            bad_pair = p
+        excessive += touching & (overlap > limit * min(radius[i], radius[j]))
         inverse_distance = 1.0 / distance
         nx, ny, nz = dx * inverse_distance, dy * inverse_distance, dz * inverse_distance
         # the contact point lies in the middle of the overlap: arm_i behind centre i along n,
@@ -219,14 +250,16 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         arm_j = radius[j] - 0.5 * overlap
         bi = body[i]
         bj = body[j]
-        wix, wiy, wiz = spin[bi, 0], spin[bi, 1], spin[bi, 2]
-        wjx, wjy, wjz = spin[bj, 0], spin[bj, 1], spin[bj, 2]
+        wix, wiy, wiz = _vector(spin, bi)
+        wjx, wjy, wjz = _vector(spin, bj)
         # velocity of i's contact point relative to j's: centre velocities, then spin
         lx, ly, lz = arm_i * wix + arm_j * wjx, arm_i * wiy + arm_j * wjy, arm_i * wiz + arm_j * wjz
         sx, sy, sz = spin_velocity(lx, ly, lz, nx, ny, nz)
-        rvx = u[i, 0] - u[j, 0] + sx
-        rvy = u[i, 1] - u[j, 1] + sy
-        rvz = u[i, 2] - u[j, 2] + sz
+        uix, uiy, uiz = _vector(u, i)
+        ujx, ujy, ujz = _vector(u, j)
+        rvx = uix - ujx + sx
+        rvy = uiy - ujy + sy
+        rvz = uiz - ujz + sz
         vn = dot(rvx, rvy, rvz, nx, ny, nz)
         kn = pair_kn[p]
         ks = pair_ks[p]
@@ -236,34 +269,101 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
             mj = mass[bj]
             dashpot = 2.0 * beta * math.sqrt(mi * mj / (mi + mj) * kn)
         elastic, fn = linear_normal_force(overlap, kn, vn, dashpot)
-        if beta > 0.0:
-            viscous_work += _dashpot_work(dashpot_force, normal_velocity, p, vn, dt)
-            dashpot_force[p] = fn - elastic
-            normal_velocity[p] = vn
+        f0, f1, f2 = _row(fs, p)
         mean_spin = 0.5 * dot(wix + wjx, wiy + wjy, wiz + wjz, nx, ny, nz)
-        fx, fy, fz = turn_into_tangent_plane(
-            fs[p, 0], fs[p, 1], fs[p, 2], nx, ny, nz, mean_spin * dt
-        )
+        fx, fy, fz = turn_into_tangent_plane(f0, f1, f2, nx, ny, nz, mean_spin * dt)
         mu = pair_friction[p]
         fx, fy, fz, slip = coulomb_shear_force(
             fx, fy, fz, rvx - vn * nx, rvy - vn * ny, rvz - vn * nz, ks, dt, mu * elastic
         )
-        friction_work += slip
-        fs[p, 0], fs[p, 1], fs[p, 2] = fx, fy, fz
-        normal_force[p] = fn
-        gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
-        force[p, 0], force[p, 1], force[p, 2] = gx, gy, gz
-        point[p, 0] = x[j, 0] + arm_j * nx
-        point[p, 1] = x[j, 1] + arm_j * ny
-        point[p, 2] = x[j, 2] + arm_j * nz
-        # moments about the two centres (j's centre is arm_j ahead of the point, the
-        # force on it is -F: -arm_j (n x Fs) as well)
+        if beta > 0.0:
+            if not touching:  # the last step's dashpot force is booked at its own velocity
+                vn = normal_velocity[p]
+            viscous_work[p] = _dashpot_work(dashpot_force, normal_velocity, p, vn, dt)
+            dashpot_force[p] = fn - elastic if touching else 0.0
+            normal_velocity[p] = vn
         mx, my, mz = cross(nx, ny, nz, fx, fy, fz)
-        _write_slot(slot_force, slot_torque, slot_of_first[p], gx, gy, gz, arm_i, mx, my, mz)
-        _write_slot(slot_force, slot_torque, slot_of_second[p], -gx, -gy, -gz, arm_j, mx, my, mz)
-    accumulators[0] += friction_work
-    accumulators[2] += viscous_work
-    return bad_pair
+        gx, gy, gz = fn * nx + fx, fn * ny + fy, fn * nz + fz
+        if touching:
+            xj, yj, zj = _vector(x, j)
+            _set_row(point, p, xj + arm_j * nx, yj + arm_j * ny, zj + arm_j * nz)
+        else:
+            # an open pair holds nothing; the shear spring's energy (zero unless it has just
+            # opened) is lost
+            slip = (f0 * f0 + f1 * f1 + f2 * f2) / (2.0 * ks)
+            fn = fx = fy = fz = gx = gy = gz = mx = my = mz = 0.0
+        friction_work[p] = slip
+        normal_force[p] = fn
+        _set_row(fs, p, fx, fy, fz)
+        _set_row(force, p, gx, gy, gz)
+        # the action on i and the reaction on j, with their moments about the two centres
+        # (j's centre is arm_j ahead of the point, the force on it is -F: -arm_j (n x Fs) too)
+        _set_row(force_i, p, gx, gy, gz)
+        _set_row(force_j, p, -gx, -gy, -gz)
+        _set_row(torque_i, p, -arm_i * mx, -arm_i * my, -arm_i * mz)
+        _set_row(torque_j, p, -arm_j * mx, -arm_j * my, -arm_j * mz)
+    return excessive
+
+
+@njit(cache=True, error_model="numpy")
+def pair_loop_arrays(bodies, spheres, pairs):
+    """The array arguments of _pair_force_loop, bound from the records.
+
+    Pair p writes its action on sphere i into slot row p and the reaction on j into row
+    c + p (c the capacity).
+    """
+    c = pairs.first.shape[0]
+    slot_force, slot_torque = pairs.slot_force, pairs.slot_torque
+    spheres_in = (
+        spheres.position.reshape(-1),
+        spheres.radius,
+        spheres.body.view(UNSIGNED),
+        spheres.velocity.reshape(-1),
+    )
+    material = (
+        pairs.normal_stiffness,
+        pairs.shear_stiffness,
+        pairs.friction,
+        pairs.first.view(UNSIGNED),
+        pairs.second.view(UNSIGNED),
+    )
+    history = (
+        _columns(pairs.shear_force),
+        pairs.normal_force,
+        pairs.dashpot_force,
+        pairs.normal_velocity,
+    )
+    out = (
+        _columns(pairs.force),
+        _columns(pairs.point),
+        _columns(slot_force, 0, c),
+        _columns(slot_force, c),
+        _columns(slot_torque, 0, c),
+        _columns(slot_torque, c),
+        pairs.friction_work,
+        pairs.viscous_work,
+    )
+    spin = bodies.angular_velocity.reshape(-1)
+    return spheres_in, spin, bodies.mass, material, history, out
+
+
+@njit(cache=True, error_model="numpy")
+def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
+    """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1.
+
+    The energy each pair dissipates is summed after the loop, in a fixed order.
+    """
+    arrays = pair_loop_arrays(bodies, spheres, pairs)
+    beta, limit = params.viscous_damping, params.max_overlap_ratio
+    excessive = _pair_force_loop(*arrays, params.dt, beta, limit, n_pairs)
+    accumulators[0] += ordered_sum(pairs.friction_work, n_pairs)
+    if beta > 0.0:
+        accumulators[2] += ordered_sum(pairs.viscous_work, n_pairs)
+    if excessive == 0:
+        return -1
+    x, radius = arrays[0][0], arrays[0][1]
+    first, second = arrays[3][3], arrays[3][4]
+    return _first_excessive_pair(x, radius, first, second, n_pairs, limit)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

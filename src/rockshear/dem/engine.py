@@ -20,6 +20,7 @@ the rotation kernel four times slower. Habits of the hot loops, each measured:
 - every array is bound to a local name before the loop (a record field read inside it
   cost an atomic incref/decref call per contact);
 - index arrays are read through unsigned views (no negative-index wraparound);
+- the pair force loop is vectorised, four pairs per instruction (contact.py says how);
 - contacts carry their combined material, so a step combines nothing;
 - contacts read each sphere centre's velocity (set once per sphere when the spheres are
   placed) and write moments about the sphere centre (the gather adds o x F once per
@@ -392,7 +393,10 @@ class Simulation:
             for f in ("mass", "radius", "first_sphere", "body"):
                 if f in values and values[f].shape != getattr(record, f).shape:
                     raise ValueError(f"checkpoint does not match the scene ({group}.{f} differs)")
-            setattr(self, group, type(record)(**values))
+            if group == "pairs":  # the force loop's column-major layout, whatever was saved
+                setattr(self, group, S.pair_contacts_from(values))
+            else:
+                setattr(self, group, type(record)(**values))
         self.counters[:] = arrays["counters"]
         self.accumulators[:] = arrays["accumulators"]
         self.params.gravity[:] = arrays["params.gravity"]

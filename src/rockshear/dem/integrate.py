@@ -42,10 +42,26 @@ def _add_loads(loads, forces, torques, start, stop):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _add_slot_loads(forces, torques, slot, start, stop):
+    """The forces and torques of the slot rows slot[start:stop], summed in that order."""
+    fx = fy = fz = tx = ty = tz = 0.0
+    for k in range(start, stop):
+        row = slot[k]
+        fx += forces[row, 0]
+        fy += forces[row, 1]
+        fz += forces[row, 2]
+        tx += torques[row, 0]
+        ty += torques[row, 1]
+        tz += torques[row, 2]
+    return fx, fy, fz, tx, ty, tz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _load_arrays(pairs, wall_contacts):
     """What _sphere_loads reads, bound once before a body loop (index arrays unsigned)."""
     return (
         pairs.slot_start.view(UNSIGNED),
+        pairs.slot.view(UNSIGNED),
         pairs.slot_force,
         pairs.slot_torque,
         wall_contacts.sphere_start.view(UNSIGNED),
@@ -58,10 +74,8 @@ def _load_arrays(pairs, wall_contacts):
 def _sphere_loads(arrays, s):
     """Force on sphere s and its moment about the sphere's centre: its pair slots, then its
     wall contacts, in order (``arrays`` from _load_arrays)."""
-    slot_start, slot_force, slot_torque, wall_start, wall_force, wall_torque = arrays
-    loads = _add_loads(
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), slot_force, slot_torque, slot_start[s], slot_start[s + 1]
-    )
+    slot_start, slot, slot_force, slot_torque, wall_start, wall_force, wall_torque = arrays
+    loads = _add_slot_loads(slot_force, slot_torque, slot, slot_start[s], slot_start[s + 1])
     return _add_loads(loads, wall_force, wall_torque, wall_start[s], wall_start[s + 1])
 
 

@@ -170,11 +170,14 @@ def _reorder_history(contacts, old, n_new):
 
 @njit(cache=True, error_model="numpy")
 def _assign_force_slots(pairs, n_pairs, n_spheres):
-    """Give each pair one force slot per sphere, grouped by sphere in increasing pair order.
+    """List each sphere's force slots, grouped by sphere in increasing pair order.
 
-    A pair writes its action and reaction into its own two slots (no two pairs share one,
-    so the writes never race) and a body sums its spheres' slots in this fixed order.
+    Pair p writes its action on sphere i into slot row p and its reaction on sphere j into
+    row c + p (c the capacity): its own rows, so the writes never race, and contiguous ones,
+    so the force loop stores them as whole vectors. A body sums its spheres' listed rows in
+    this fixed order.
     """
+    c = pairs.first.shape[0]
     start = pairs.slot_start
     start[:] = 0
     for p in range(n_pairs):
@@ -186,12 +189,12 @@ def _assign_force_slots(pairs, n_pairs, n_spheres):
     for p in range(n_pairs):
         i = pairs.first[p]
         j = pairs.second[p]
-        pairs.slot_of_first[p] = fill[i]
+        pairs.slot[fill[i]] = p
         fill[i] += 1
-        pairs.slot_of_second[p] = fill[j]
+        pairs.slot[fill[j]] = c + p
         fill[j] += 1
-    pairs.slot_force[: 2 * n_pairs] = 0.0
-    pairs.slot_torque[: 2 * n_pairs] = 0.0
+    pairs.slot_force[:, :] = 0.0
+    pairs.slot_torque[:, :] = 0.0
 
 
 @njit(cache=True, error_model="numpy")

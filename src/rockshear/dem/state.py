@@ -67,10 +67,9 @@ PairContacts = namedtuple(
         "first",  # (c,) int64 sphere i (i < j)
         "second",  # (c,) int64 sphere j
         "pair_start",  # (m + 1,) int64: pairs with first == i are pair_start[i]:pair_start[i+1]
-        "slot_start",  # (m + 1,) int64 CSR: force slots of sphere s are slot_start[s]:[s+1]
-        "slot_of_first",  # (c,) int64 the slot where pair p writes its action on sphere i
-        "slot_of_second",  # (c,) int64 ... and its reaction on sphere j
-        "slot_force",  # (2c, 3) N, force of one pair on one sphere
+        "slot_start",  # (m + 1,) int64 CSR: sphere s sums slot rows slot[slot_start[s]:[s+1]]
+        "slot",  # (2c,) int64 slot rows grouped by sphere: p (pair p on i) or c + p (on j)
+        "slot_force",  # (2c, 3) N, force of one pair on one sphere (row p on i, c + p on j)
         "slot_torque",  # (2c, 3) N m, its moment about that sphere's centre
         "normal_force",  # (c,) N, magnitude (0 when not touching)
         "dashpot_force",  # (c,) N, viscous part of the normal force of the last step
@@ -82,8 +81,16 @@ PairContacts = namedtuple(
         "normal_stiffness",  # (c,) N/m, series kn of the two spheres
         "shear_stiffness",  # (c,) N/m, series ks
         "friction",  # (c,) min of the two Coulomb coefficients
+        # energy dissipated by each pair in the last step (summed after the force loop)
+        "friction_work",  # (c,) J, slip, plus the shear spring's energy when a pair opens
+        "viscous_work",  # (c,) J, dashpot
     ],
 )
+
+# Per-pair vectors the force loop reads and writes stored column by column (Fortran order;
+# shape and indexing unchanged): each component is then one contiguous array, which the
+# vectorised loop loads and stores whole instead of shuffling (x, y, z) rows apart.
+PAIR_COLUMN_MAJOR = ("slot_force", "slot_torque", "shear_force", "force", "point")
 
 WallContacts = namedtuple(
     "WallContacts",
@@ -141,19 +148,30 @@ def empty_pair_contacts(n_spheres, capacity):
         second=np.zeros(c, np.int64),
         pair_start=np.zeros(n_spheres + 1, np.int64),
         slot_start=np.zeros(n_spheres + 1, np.int64),
-        slot_of_first=np.zeros(c, np.int64),
-        slot_of_second=np.zeros(c, np.int64),
-        slot_force=np.zeros((2 * c, 3)),
-        slot_torque=np.zeros((2 * c, 3)),
+        slot=np.zeros(2 * c, np.int64),
+        slot_force=np.zeros((2 * c, 3), order="F"),
+        slot_torque=np.zeros((2 * c, 3), order="F"),
         normal_force=np.zeros(c),
         dashpot_force=np.zeros(c),
         normal_velocity=np.zeros(c),
-        shear_force=np.zeros((c, 3)),
-        force=np.zeros((c, 3)),
-        point=np.zeros((c, 3)),
+        shear_force=np.zeros((c, 3), order="F"),
+        force=np.zeros((c, 3), order="F"),
+        point=np.zeros((c, 3), order="F"),
         normal_stiffness=np.zeros(c),
         shear_stiffness=np.zeros(c),
         friction=np.zeros(c),
+        friction_work=np.zeros(c),
+        viscous_work=np.zeros(c),
+    )
+
+
+def pair_contacts_from(arrays):
+    """PairContacts from {field: array} (a checkpoint), in the layout the kernels expect."""
+    return PairContacts(
+        **{
+            f: np.asfortranarray(arrays[f]) if f in PAIR_COLUMN_MAJOR else np.array(arrays[f])
+            for f in PairContacts._fields
+        }
     )
 
 
