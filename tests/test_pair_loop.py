@@ -22,13 +22,13 @@ from rockshear.dem.contact import (
     _pair_force_loop,
     coulomb_shear_force,
     linear_normal_force,
-    ordered_sum,
     pair_loop_arrays,
     sphere_sphere_forces,
     turn_into_tangent_plane,
 )
 from rockshear.dem.engine import Simulation, SimulationError
 from rockshear.dem.noalias import NoAliasCompiler
+from rockshear.dem.reductions import ordered_sum
 from rockshear.dem.scene import Scene
 from scenes import add_closed_box
 

@@ -7,14 +7,21 @@
   a velocity set from Python between two runs must reach the contacts at the next step.
 * A single sphere's orientation is advanced only when tracked (off by default, as in PFC);
   tracked, it turns by omega t; untracked or not, the motion is the same to the bit.
+* The body pass after the gather is vectorised (checked on the compiled code).
 """
 
+import re
+
+import llvmlite.binding as llvm
 import numpy as np
 import pytest
+from numba import njit
 
 from rockshear.dem.clump import ClumpTemplate
 from rockshear.dem.contact import series_stiffness
 from rockshear.dem.engine import Simulation
+from rockshear.dem.integrate import _advance_single_spheres, single_sphere_arrays
+from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.scene import Scene
 from rockshear.templates import default_templates
 from scenes import add_closed_box
@@ -149,3 +156,28 @@ def test_untracked_orientation_stays_put_and_changes_no_motion():
     # a sphere's orientation enters no force: the motion is the same to the bit
     for field in ("position", "velocity", "angular_momentum", "angular_velocity"):
         assert np.array_equal(getattr(untracked.bodies, field), getattr(tracked.bodies, field))
+
+
+@pytest.mark.skipif(
+    not llvm.get_host_cpu_features().get("avx2", False), reason="needs a CPU with AVX2"
+)
+def test_single_sphere_body_pass_is_compiled_to_vector_arithmetic():
+    """Losing the vectorisation (a value running across bodies, an index LLVM cannot prove
+    in range) slows the step by a twentieth without failing any physics test."""
+    sim = Simulation(sphere_gas())
+    sim.run(1)
+    # a fresh compilation of the loop (the cached one carries no assembly)
+    loop = njit(error_model="numpy", pipeline_class=NoAliasCompiler)(
+        _advance_single_spheres.py_func
+    )
+    p = sim.params
+    loop(
+        *single_sphere_arrays(sim.bodies, sim.spheres),
+        p.dt,
+        p.local_damping,
+        p.gravity,
+        (p.damp_gravity, p.domain_lo, p.domain_hi),
+        sim.bodies.mass.shape[0],
+    )
+    assembly = loop.inspect_asm(loop.signatures[0])
+    assert re.search(r"vmulpd\s+[^\n]*ymm", assembly), "the body pass is not vectorised"

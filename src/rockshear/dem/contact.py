@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from .noalias import NoAliasCompiler
+from .reductions import ordered_sum
 from .vector import cross, dot
 
 # Index arrays are read through unsigned views in the hot loops: numba then skips the
@@ -202,22 +203,6 @@ def _first_excessive_pair(x, radius, first, second, n_pairs, overlap_limit):
         if distance_sq < reach * reach and overlap > overlap_limit * min(radius[i], radius[j]):
             return p
     return -1
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def ordered_sum(values, n):
-    """Sum of values[:n] in a fixed order, four running sums at a time (no serial chain of
-    additions, and the same bits on every run)."""
-    a0 = a1 = a2 = a3 = 0.0
-    m = n - n % 4
-    for k in range(0, m, 4):
-        a0 += values[k]
-        a1 += values[k + 1]
-        a2 += values[k + 2]
-        a3 += values[k + 3]
-    for k in range(m, n):
-        a0 += values[k]
-    return (a0 + a1) + (a2 + a3)
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)

@@ -64,7 +64,8 @@ class SimulationError(RuntimeError):
 @njit(cache=True, error_model="numpy")
 def _check_bodies(bodies, lo, hi):
     """(status, body) for the first body with a non-finite state or outside the domain."""
-    position, velocity, momentum = bodies.position, bodies.velocity, bodies.angular_momentum
+    position, velocity = bodies.position.reshape(-1), bodies.velocity.reshape(-1)
+    momentum = bodies.angular_momentum.reshape(-1)
     for b in range(bodies.mass.shape[0]):
         status = body_status(position, velocity, momentum, b, lo, hi)
         if status != S.OK:

@@ -23,6 +23,8 @@ from numba import njit
 
 from . import state as S
 from .contact import UNSIGNED
+from .noalias import NoAliasCompiler
+from .reductions import largest_value, ordered_sum
 from .vector import cross, inverse_norm, quaternion_rate, rotate_to_body, rotate_to_world
 
 
@@ -125,9 +127,9 @@ def _damped(force, velocity, alpha):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _damped_torque(t0, t1, t2, w, b, alpha):
-    """Local damping moments of body b against its spin w[b], per component."""
-    return _damped(t0, w[b, 0], alpha), _damped(t1, w[b, 1], alpha), _damped(t2, w[b, 2], alpha)
+def _damped_torque(t0, t1, t2, w0, w1, w2, alpha):
+    """Local damping moments against the spin (w0, w1, w2), per component."""
+    return _damped(t0, w0, alpha), _damped(t1, w1, alpha), _damped(t2, w2, alpha)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -140,19 +142,21 @@ def _leapfrog(force, velocity, alpha, inverse_mass, dt):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _translate_body(position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, damp_gravity):
-    """Leapfrog step of body b under the force (f0, f1, f2); returns its damping losses."""
+    """Leapfrog step of body b under the force (f0, f1, f2); returns its damping loss.
+    position and velocity are seen flat, (3 n,): body b's row starts at 3 b."""
     # "&" not "and": numba turns boolean chains into branches
     in_flight = (f0 == m * gravity[0]) & (f1 == m * gravity[1]) & (f2 == m * gravity[2])
     a = 0.0 if (in_flight & (not damp_gravity)) else alpha
     inverse_mass = 1.0 / m
-    v0, e0 = _leapfrog(f0, velocity[b, 0], a, inverse_mass, dt)
-    v1, e1 = _leapfrog(f1, velocity[b, 1], a, inverse_mass, dt)
-    v2, e2 = _leapfrog(f2, velocity[b, 2], a, inverse_mass, dt)
-    velocity[b, 0], velocity[b, 1], velocity[b, 2] = v0, v1, v2
-    position[b, 0] += v0 * dt
-    position[b, 1] += v1 * dt
-    position[b, 2] += v2 * dt
-    return e0, e1, e2
+    k = 3 * b
+    v0, e0 = _leapfrog(f0, velocity[k], a, inverse_mass, dt)
+    v1, e1 = _leapfrog(f1, velocity[k + 1], a, inverse_mass, dt)
+    v2, e2 = _leapfrog(f2, velocity[k + 2], a, inverse_mass, dt)
+    velocity[k], velocity[k + 1], velocity[k + 2] = v0, v1, v2
+    position[k] += v0 * dt
+    position[k + 1] += v1 * dt
+    position[k + 2] += v2 * dt
+    return (e0 + e1) + e2
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,10 +167,10 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     which deposition needs), while a body in contact is damped on its whole unbalanced force
     as usual, so the damping still vanishes at equilibrium.
     """
-    dissipated = 0.0
-    force, position, velocity, mass = bodies.force, bodies.position, bodies.velocity, bodies.mass
+    force, mass, loss = bodies.force, bodies.mass, bodies.translation_loss
+    position, velocity = bodies.position.reshape(-1), bodies.velocity.reshape(-1)
     for b in range(mass.shape[0]):
-        e0, e1, e2 = _translate_body(
+        loss[b] = _translate_body(
             position,
             velocity,
             b,
@@ -179,55 +183,63 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
             gravity,
             damp_gravity,
         )
-        dissipated = dissipated + e0 + e1 + e2
-    accumulators[1] += dissipated
+    accumulators[1] += ordered_sum(loss, mass.shape[0])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _spin_sphere(L, w, q, inertia, b, dt, t0, t1, t2, d0, d1, d2, track_orientation):
-    """A single sphere: isotropic inertia, so omega = L / I exactly. Its orientation moves no
-    member and enters no force, so it is advanced (to first order) only when tracked, as
-    with PFC's orientation tracking; otherwise it stays as built. Returns the damping loss.
-    (Arrays, not the Bodies record: a record field read inside a loop costs a reference.)"""
-    inverse = 1.0 / inertia[b, 0]
-    L[b, 0] += dt * t0
-    L[b, 1] += dt * t1
-    L[b, 2] += dt * t2
-    n0, n1, n2 = L[b, 0] * inverse, L[b, 1] * inverse, L[b, 2] * inverse
-    dissipated = -(d0 * (w[b, 0] + n0) + d1 * (w[b, 1] + n1) + d2 * (w[b, 2] + n2)) * 0.5 * dt
-    w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
-    if not track_orientation:
-        return dissipated
+def _spin_sphere(L, w, inertia, b, dt, t0, t1, t2, d0, d1, d2):
+    """A single sphere: isotropic inertia, so omega = L / I exactly. Returns the damping
+    loss. (Arrays, not the Bodies record: a record field read inside a loop costs a
+    reference; seen flat, body b's row starts at 3 b.)"""
+    k = 3 * b
+    inverse = 1.0 / inertia[k]
+    L[k] += dt * t0
+    L[k + 1] += dt * t1
+    L[k + 2] += dt * t2
+    n0, n1, n2 = L[k] * inverse, L[k + 1] * inverse, L[k + 2] * inverse
+    dissipated = -(d0 * (w[k] + n0) + d1 * (w[k + 1] + n1) + d2 * (w[k + 2] + n2)) * 0.5 * dt
+    w[k], w[k + 1], w[k + 2] = n0, n1, n2
+    return dissipated
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _turn_sphere(q, w, b, dt):
+    """Advance a single sphere's orientation (to first order) by its new spin. It moves no
+    member and enters no force, so it is done only when tracked, as with PFC's orientation
+    tracking; otherwise it stays as built. Seen flat: q's row b starts at 4 b, w's at 3 b."""
     # dq/dt = 1/2 (0, omega_world) q
-    q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
+    n0, n1, n2 = w[3 * b], w[3 * b + 1], w[3 * b + 2]
+    k = 4 * b
+    q0, q1, q2, q3 = q[k], q[k + 1], q[k + 2], q[k + 3]
     h = 0.5 * dt
     r0 = q0 - h * (n0 * q1 + n1 * q2 + n2 * q3)
     r1 = q1 + h * (n0 * q0 + n1 * q3 - n2 * q2)
     r2 = q2 + h * (n1 * q0 + n2 * q1 - n0 * q3)
     r3 = q3 + h * (n2 * q0 + n0 * q2 - n1 * q1)
     unit = inverse_norm(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
-    q[b, 0], q[b, 1], q[b, 2], q[b, 3] = r0 * unit, r1 * unit, r2 * unit, r3 * unit
-    return dissipated
+    q[k], q[k + 1], q[k + 2], q[k + 3] = r0 * unit, r1 * unit, r2 * unit, r3 * unit
 
 
 @njit(cache=True, error_model="numpy")
 def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
-    dissipated = 0.0
     q = bodies.quaternion
     inertia = bodies.principal_inertia
     L = bodies.angular_momentum
     w = bodies.angular_velocity
+    loss = bodies.rotation_loss
     torque, first_sphere = bodies.torque, bodies.first_sphere.view(UNSIGNED)
     for b in range(bodies.mass.shape[0]):
         t0 = torque[b, 0]
         t1 = torque[b, 1]
         t2 = torque[b, 2]
-        d0, d1, d2 = _damped_torque(t0, t1, t2, w, b, alpha)
+        d0, d1, d2 = _damped_torque(t0, t1, t2, w[b, 0], w[b, 1], w[b, 2], alpha)
         t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
         if first_sphere[b + 1] - first_sphere[b] == 1:
-            dissipated += _spin_sphere(
-                L, w, q, inertia, b, dt, t0, t1, t2, d0, d1, d2, track_sphere_orientation
+            loss[b] = _spin_sphere(
+                L.reshape(-1), w.reshape(-1), inertia.reshape(-1), b, dt, t0, t1, t2, d0, d1, d2
             )
+            if track_sphere_orientation:
+                _turn_sphere(q.reshape(-1), w.reshape(-1), b, dt)
             continue
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         # reciprocals once: divisions and square roots sit on the critical path of each body
@@ -260,11 +272,11 @@ def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
         # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L
         lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
         n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
-        dissipated -= (
-            d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)
-        ) * dt
+        loss[b] = -(
+            (d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)) * dt
+        )
         w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
-    accumulators[1] += dissipated
+    accumulators[1] += ordered_sum(loss, bodies.mass.shape[0])
 
 
 @njit(cache=True, error_model="numpy")
@@ -282,7 +294,9 @@ def place_member_spheres(bodies, spheres):
     offset = spheres.offset
     x, u = spheres.position, spheres.velocity
     x0 = spheres.position_at_rebuild
+    travel_sq = bodies.displacement_sq
     for b in range(bodies.mass.shape[0]):
+        body_largest = 0.0
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         for s in range(first_sphere[b], first_sphere[b + 1]):
             ox, oy, oz = rotate_to_world(q0, q1, q2, q3, offset[s, 0], offset[s, 1], offset[s, 2])
@@ -296,8 +310,11 @@ def place_member_spheres(bodies, spheres):
             moved = (
                 (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
             )
-            if moved > largest:
-                largest = moved
+            if moved > body_largest:
+                body_largest = moved
+        travel_sq[b] = body_largest
+        if body_largest > largest:
+            largest = body_largest
     return largest
 
 
@@ -317,71 +334,119 @@ def move_walls(walls, dt):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def body_status(position, velocity, angular_momentum, b, lo, hi):
-    """NOT_FINITE (position, velocity or angular momentum), else LEFT_DOMAIN, else OK."""
+    """NOT_FINITE (position, velocity or angular momentum), else LEFT_DOMAIN, else OK.
+    The arrays are seen flat: body b's row starts at 3 b."""
     # "&" and "|" on purpose: one branch per body instead of one per test
     finite = True
     outside = False
     for d in range(3):
-        x = position[b, d]
-        finite &= math.isfinite(x) & math.isfinite(velocity[b, d])
-        finite &= math.isfinite(angular_momentum[b, d])
+        x = position[3 * b + d]
+        finite &= math.isfinite(x) & math.isfinite(velocity[3 * b + d])
+        finite &= math.isfinite(angular_momentum[3 * b + d])
         outside |= (x < lo[d]) | (x > hi[d])
     if not finite:
         return S.NOT_FINITE
     return S.LEFT_DOMAIN if outside else S.OK
 
 
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+def _advance_single_spheres(body_in, motion, sphere_out, loss, dt, alpha, gravity, flags, n):
+    """Translation, spin, placement and guards of n single spheres (body b is sphere b),
+    vectorised: every result is per body (losses, squared travel since the rebuild), so no
+    value runs across bodies. Returns the number of bodies failing a guard.
+
+    Arrays are seen flat (row b of an (n, 3) array starts at 3 b) and distinct (see
+    noalias.py); flags = (damp_gravity, domain lo, domain hi).
+    """
+    mass, force, torque, inertia = body_in
+    position, velocity, L, w = motion
+    x, u, x0, travel_sq = sphere_out
+    translation_loss, rotation_loss = loss
+    damp_gravity, lo, hi = flags
+    failing = 0
+    # the count masked to 32 bits (more bodies than any memory holds) lets LLVM prove that
+    # no 3 b + d index overflows; otherwise it needs a runtime check per array and gives up
+    for b in range(n & 0xFFFFFFFF):
+        k = 3 * b
+        f0, f1, f2 = force[k], force[k + 1], force[k + 2]
+        t0, t1, t2 = torque[k], torque[k + 1], torque[k + 2]
+        translation_loss[b] = _translate_body(
+            position, velocity, b, f0, f1, f2, mass[b], dt, alpha, gravity, damp_gravity
+        )
+        d0, d1, d2 = _damped_torque(t0, t1, t2, w[k], w[k + 1], w[k + 2], alpha)
+        rotation_loss[b] = _spin_sphere(L, w, inertia, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2)
+        # the centre is the centroid and moves with it
+        moved = 0.0
+        for d in range(3):
+            x[k + d] = position[k + d]
+            u[k + d] = velocity[k + d]
+            moved += (x[k + d] - x0[k + d]) ** 2
+        travel_sq[b] = moved
+        failing += body_status(position, velocity, L, b, lo, hi) != S.OK
+    return failing
+
+
+@njit(cache=True, error_model="numpy")
+def single_sphere_arrays(bodies, spheres):
+    """The array arguments of _advance_single_spheres, bound from the records, flat."""
+    body_in = (
+        bodies.mass,
+        bodies.force.reshape(-1),
+        bodies.torque.reshape(-1),
+        bodies.principal_inertia.reshape(-1),
+    )
+    motion = (
+        bodies.position.reshape(-1),
+        bodies.velocity.reshape(-1),
+        bodies.angular_momentum.reshape(-1),
+        bodies.angular_velocity.reshape(-1),
+    )
+    sphere_out = (
+        spheres.position.reshape(-1),
+        spheres.velocity.reshape(-1),
+        spheres.position_at_rebuild.reshape(-1),
+        bodies.displacement_sq,
+    )
+    return body_in, motion, sphere_out, (bodies.translation_loss, bodies.rotation_loss)
+
+
 @njit(cache=True, error_model="numpy")
 def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulators):
     """sum_body_forces, translate_bodies, rotate_bodies, place_member_spheres and the guards
-    in one pass, for a scene of single spheres only (each body one sphere at its centroid).
+    for a scene of single spheres only (each body one sphere at its centroid, so body b's
+    sphere is sphere b): the gather, then one vectorised pass over the bodies.
 
     The arithmetic is that of the separate stages, in the same order, so the trajectory is
-    bit-identical (tested); one pass instead of five saves reloading every body array.
-    Returns (largest squared displacement since rebuild, status, first failing body).
+    bit-identical (tested). Returns (largest squared displacement since rebuild, status,
+    first failing body).
     """
-    dt, alpha, gravity = params.dt, params.local_damping, params.gravity
-    lo, hi, damp_gravity = params.domain_lo, params.domain_hi, params.damp_gravity
-    track_orientation = params.track_sphere_orientation
-    sphere_of = bodies.first_sphere.view(UNSIGNED)
+    n = bodies.mass.shape[0]
+    gravity, dt = params.gravity, params.dt
     load_arrays = _load_arrays(pairs, wall_contacts)
-    position, velocity, mass = bodies.position, bodies.velocity, bodies.mass
-    body_force, body_torque = bodies.force, bodies.torque
-    L, w, q, inertia = (
-        bodies.angular_momentum,
-        bodies.angular_velocity,
-        bodies.quaternion,
-        bodies.principal_inertia,
-    )
-    x, u, x0 = spheres.position, spheres.velocity, spheres.position_at_rebuild
-    translation_loss = 0.0
-    rotation_loss = 0.0
-    largest = 0.0
-    status, bad_body = S.OK, -1
-    for b in range(mass.shape[0]):
-        s = sphere_of[b]
+    mass, body_force, body_torque = bodies.mass, bodies.force, bodies.torque
+    for b in range(n):
+        sx, sy, sz, t0, t1, t2 = _sphere_loads(load_arrays, b)
         m = mass[b]
-        sx, sy, sz, t0, t1, t2 = _sphere_loads(load_arrays, s)
-        f0, f1, f2 = m * gravity[0] + sx, m * gravity[1] + sy, m * gravity[2] + sz
-        body_force[b, 0], body_force[b, 1], body_force[b, 2] = f0, f1, f2
+        body_force[b, 0] = m * gravity[0] + sx
+        body_force[b, 1] = m * gravity[1] + sy
+        body_force[b, 2] = m * gravity[2] + sz
         body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = t0, t1, t2
-        e0, e1, e2 = _translate_body(
-            position, velocity, b, f0, f1, f2, m, dt, alpha, gravity, damp_gravity
-        )
-        translation_loss = translation_loss + e0 + e1 + e2
-        d0, d1, d2 = _damped_torque(t0, t1, t2, w, b, alpha)
-        rotation_loss += _spin_sphere(
-            L, w, q, inertia, b, dt, t0 + d0, t1 + d1, t2 + d2, d0, d1, d2, track_orientation
-        )
-        # the centre is the centroid and moves with it
-        for d in range(3):
-            x[s, d] = position[b, d]
-            u[s, d] = velocity[b, d]
-        moved = (x[s, 0] - x0[s, 0]) ** 2 + (x[s, 1] - x0[s, 1]) ** 2 + (x[s, 2] - x0[s, 2]) ** 2
-        largest = max(largest, moved)
-        if status == S.OK:
-            status = body_status(position, velocity, L, b, lo, hi)
-            bad_body = b if status != S.OK else -1
-    accumulators[1] += translation_loss
-    accumulators[1] += rotation_loss
-    return largest, status, bad_body
+    lo, hi = params.domain_lo, params.domain_hi
+    arrays = single_sphere_arrays(bodies, spheres)
+    flags = (params.damp_gravity, lo, hi)
+    failing = _advance_single_spheres(*arrays, dt, params.local_damping, gravity, flags, n)
+    position, velocity, L, w = arrays[1]
+    if params.track_sphere_orientation:
+        q = bodies.quaternion.reshape(-1)
+        for b in range(n):
+            _turn_sphere(q, w, b, dt)
+    accumulators[1] += ordered_sum(bodies.translation_loss, n)
+    accumulators[1] += ordered_sum(bodies.rotation_loss, n)
+    largest = largest_value(bodies.displacement_sq, n)
+    if failing == 0:
+        return largest, S.OK, -1
+    for b in range(n):  # the first failing body, as the separate stages report it
+        status = body_status(position, velocity, L, b, lo, hi)
+        if status != S.OK:
+            return largest, status, b
+    return largest, S.OK, -1

@@ -238,6 +238,9 @@ class Scene:
             first_sphere=first_sphere,
             force=np.zeros((n, 3)),
             torque=np.zeros((n, 3)),
+            translation_loss=np.zeros(n),
+            rotation_loss=np.zeros(n),
+            displacement_sq=np.zeros(n),
         )
         m = int(first_sphere[-1])
         spheres = S.Spheres(

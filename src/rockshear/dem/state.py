@@ -23,6 +23,11 @@ Bodies = namedtuple(
         "first_sphere",  # (n + 1,) int64: members of body b are first_sphere[b]:first_sphere[b+1]
         "force",  # (n, 3) N, contact + gravity force of the current step
         "torque",  # (n, 3) N m about the centroid, world frame
+        # per-body results of the last step, reduced after the body loop (which then
+        # vectorises: a running sum or maximum across bodies would keep it scalar)
+        "translation_loss",  # (n,) J, local damping of the translation
+        "rotation_loss",  # (n,) J, local damping of the rotation
+        "displacement_sq",  # (n,) m^2, largest squared travel of its spheres since the rebuild
     ],
 )
 
