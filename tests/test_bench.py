@@ -55,6 +55,22 @@ def test_bench_repeats_the_same_work_and_reports_the_median(cache_env):
     )
 
 
+def test_a_new_packing_removes_those_of_older_engine_versions(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    folder = tmp_path / "rockshear" / "bench"
+    folder.mkdir(parents=True)
+    stale = folder / "packing-spheres-40-0123456789ab.npz"  # same kind and size, old engine
+    legacy = folder / "packing-spheres-ba9876543210.npz"  # named before the size was in it
+    other_size = folder / "packing-spheres-700-0123456789ab.npz"
+    other_kind = folder / "packing-clumps-40-0123456789ab.npz"
+    for path in (stale, legacy, other_size, other_kind):
+        path.write_bytes(b"")
+    _bench(env, "--particles", "spheres")
+    assert not stale.exists() and not legacy.exists()
+    assert other_size.exists() and other_kind.exists()
+    assert len(list(folder.glob("packing-spheres-40-*.npz"))) == 1  # the new one
+
+
 def test_bench_rejects_unknown_particle_kind():
     command = [sys.executable, "-m", "rockshear.cli", "bench", "--particles", "cubes"]
     result = subprocess.run(command, capture_output=True, text=True)

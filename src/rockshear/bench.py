@@ -69,7 +69,7 @@ def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
     layout = ",".join(sorted(sim.state_arrays()))
     recipe = f"{__version__}-{engine_version()}-{particles}-{n_parents}-{SEED}-{layout}"
     key = hashlib.sha1(recipe.encode()).hexdigest()[:12]
-    path = _cache_dir() / f"packing-{particles}-{key}.npz"
+    path = _cache_dir() / f"packing-{particles}-{n_parents}-{key}.npz"
     if path.exists():
         with np.load(path) as data:
             sim.restore_state(dict(data))
@@ -80,7 +80,20 @@ def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
     tmp = path.with_suffix(".tmp.npz")
     np.savez(tmp, **sim.state_arrays())
     os.replace(tmp, path)
+    _remove_stale_packings(path, particles, n_parents)
     return sim, box, walls
+
+
+def _remove_stale_packings(path, particles, n_parents):
+    """Packings of the same kind and size built by other engine versions are never read
+    again (the key changes with the engine): remove them, and those named before the size
+    was part of the name, instead of letting the cache grow by 3 MB per version."""
+    folder = path.parent
+    stale = [*folder.glob(f"packing-{particles}-{n_parents}-*.npz")]
+    stale += folder.glob(f"packing-{particles}-{'[0-9a-f]' * 12}.npz")
+    for old in stale:
+        if old != path:
+            old.unlink(missing_ok=True)
 
 
 def deposit_and_compact(sim, box, walls, progress):
