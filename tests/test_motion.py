@@ -6,17 +6,23 @@
 * a symmetric top precesses in its body frame at (I3 - I1) / I1 w3,
 * the energy budget of a settling assembly closes,
 * the step loop is deterministic, and its guards and the scene's input checks fire with
-  messages that name the cause.
+  messages that name the cause,
+* the rotation loop is vectorised (checked on the compiled code).
 """
 
 import math
+import re
 
+import llvmlite.binding as llvm
 import numpy as np
 import pytest
+from numba import njit
 
 from rockshear.dem.clump import scale_clump
 from rockshear.dem.contact import series_stiffness
 from rockshear.dem.engine import Simulation, SimulationError
+from rockshear.dem.integrate import _rotation_loop
+from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import matrix_from_quaternion, random_rotation
 from rockshear.templates import default_templates
@@ -398,3 +404,32 @@ def test_invalid_scene_input_is_refused_naming_the_field(build, field):
     scene = scene_with_templates((-1, -1, -1), (1, 1, 1), "flat")
     with pytest.raises(ValueError, match=field):
         build(scene)
+
+
+@pytest.mark.skipif(
+    not llvm.get_host_cpu_features().get("avx2", False), reason="needs a CPU with AVX2"
+)
+def test_rotation_loop_is_compiled_to_vector_arithmetic():
+    """Losing the vectorisation of the rotation (a branch LLVM cannot if-convert, an index
+    it cannot prove in range) slows a clump step by a tenth without failing a physics test."""
+    scene = scene_with_templates((-0.1,) * 3, (0.1,) * 3, "angular")
+    scene.add_clump("angular", (0.0, 0.0, 0.0), VOLUME, RHO)
+    scene.add_sphere((0.05, 0.0, 0.0), RADIUS, RHO)  # a single sphere takes the other path
+    sim = Simulation(scene, gravity=NO_GRAVITY)
+    b = sim.bodies
+    # a fresh compilation of the loop (the cached one carries no assembly)
+    loop = njit(error_model="numpy", pipeline_class=NoAliasCompiler)(_rotation_loop.py_func)
+    loop(
+        b.torque.reshape(-1),
+        b.quaternion.reshape(-1),
+        b.angular_momentum.reshape(-1),
+        b.angular_velocity.reshape(-1),
+        b.principal_inertia.reshape(-1),
+        b.rotation_loss,
+        b.first_sphere.view(np.uint64),
+        sim.dt,
+        0.7,
+        b.mass.shape[0],
+    )
+    assembly = loop.inspect_asm(loop.signatures[0])
+    assert re.search(r"vmulpd\s+[^\n]*ymm", assembly), "the rotation loop is not vectorised"

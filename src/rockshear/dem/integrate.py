@@ -187,19 +187,33 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _sphere_spin(l, spin, inverse_inertia, dt, t, d):
+    """A single sphere: isotropic inertia, so omega = L / I exactly. From the angular
+    momentum l and spin of the last half step, under the damped torque t of which d is
+    damping: (new l, new spin, damping loss), all 3-tuples but the loss."""
+    l0, l1, l2 = l[0] + dt * t[0], l[1] + dt * t[1], l[2] + dt * t[2]
+    n0, n1, n2 = l0 * inverse_inertia, l1 * inverse_inertia, l2 * inverse_inertia
+    loss = -(d[0] * (spin[0] + n0) + d[1] * (spin[1] + n1) + d[2] * (spin[2] + n2)) * 0.5 * dt
+    return (l0, l1, l2), (n0, n1, n2), loss
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _spin_sphere(L, w, inertia, b, dt, t0, t1, t2, d0, d1, d2):
-    """A single sphere: isotropic inertia, so omega = L / I exactly. Returns the damping
-    loss. (Arrays, not the Bodies record: a record field read inside a loop costs a
-    reference; seen flat, body b's row starts at 3 b.)"""
+    """_sphere_spin on body b's row of the flat arrays L, w and inertia (start 3 b);
+    returns the damping loss. (Arrays, not the Bodies record: a record field read inside a
+    loop costs a reference.)"""
     k = 3 * b
-    inverse = 1.0 / inertia[k]
-    L[k] += dt * t0
-    L[k + 1] += dt * t1
-    L[k + 2] += dt * t2
-    n0, n1, n2 = L[k] * inverse, L[k + 1] * inverse, L[k + 2] * inverse
-    dissipated = -(d0 * (w[k] + n0) + d1 * (w[k + 1] + n1) + d2 * (w[k + 2] + n2)) * 0.5 * dt
-    w[k], w[k + 1], w[k + 2] = n0, n1, n2
-    return dissipated
+    l, n, loss = _sphere_spin(
+        (L[k], L[k + 1], L[k + 2]),
+        (w[k], w[k + 1], w[k + 2]),
+        1.0 / inertia[k],
+        dt,
+        (t0, t1, t2),
+        (d0, d1, d2),
+    )
+    L[k], L[k + 1], L[k + 2] = l
+    w[k], w[k + 1], w[k + 2] = n
+    return loss
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -220,63 +234,86 @@ def _turn_sphere(q, w, b, dt):
     q[k], q[k + 1], q[k + 2], q[k + 3] = r0 * unit, r1 * unit, r2 * unit, r3 * unit
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _clump_rotation(quaternion, l, spin, inverse_inertia, dt, t, d):
+    """The leapfrog rotation of a clump (see the module docstring) from its orientation,
+    angular momentum and spin, under the damped torque t of which d is damping: (new
+    quaternion, new l, new spin, damping loss), tuples but the loss."""
+    q0, q1, q2, q3 = quaternion
+    k0, k1, k2 = inverse_inertia
+    # angular momentum and body angular velocity at time t
+    lb0, lb1, lb2 = rotate_to_body(
+        q0, q1, q2, q3, l[0] + 0.5 * dt * t[0], l[1] + 0.5 * dt * t[1], l[2] + 0.5 * dt * t[2]
+    )
+    r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
+    h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
+    h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
+    unit = inverse_norm(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
+    h0, h1, h2, h3 = h0 * unit, h1 * unit, h2 * unit, h3 * unit
+    l0, l1, l2 = l[0] + dt * t[0], l[1] + dt * t[1], l[2] + dt * t[2]
+    # the mid-step spin seen in the mid-step orientation (second order)
+    lb0, lb1, lb2 = rotate_to_body(h0, h1, h2, h3, l0, l1, l2)
+    r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 * k0, lb1 * k1, lb2 * k2)
+    q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
+    unit = inverse_norm(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    q0, q1, q2, q3 = q0 * unit, q1 * unit, q2 * unit, q3 * unit
+    # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L
+    lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, l0, l1, l2)
+    n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
+    half_step_spin = (
+        d[0] * 0.5 * (spin[0] + n0) + d[1] * 0.5 * (spin[1] + n1) + d[2] * 0.5 * (spin[2] + n2)
+    )
+    return (q0, q1, q2, q3), (l0, l1, l2), (n0, n1, n2), -(half_step_spin * dt)
+
+
+@njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
+def _rotation_loop(torque, q, L, w, inertia, loss, first_sphere, dt, alpha, n):
+    """Rotation of every body, one damping loss per body; vectorised like
+    _advance_single_spheres (flat, distinct arrays). A single sphere takes its closed form:
+    both are computed and the body's kind selects one, so the loop has no branch."""
+    for b in range(n):
+        k, j = 3 * b, 4 * b
+        t0, t1, t2 = torque[k], torque[k + 1], torque[k + 2]
+        spin = (w[k], w[k + 1], w[k + 2])
+        d = _damped_torque(t0, t1, t2, spin[0], spin[1], spin[2], alpha)
+        t = (t0 + d[0], t1 + d[1], t2 + d[2])
+        l = (L[k], L[k + 1], L[k + 2])
+        quaternion = (q[j], q[j + 1], q[j + 2], q[j + 3])
+        inverse_inertia = (1.0 / inertia[k], 1.0 / inertia[k + 1], 1.0 / inertia[k + 2])
+        new_q, new_l, new_spin, body_loss = _clump_rotation(
+            quaternion, l, spin, inverse_inertia, dt, t, d
+        )
+        sphere_l, sphere_spin, sphere_loss = _sphere_spin(l, spin, inverse_inertia[0], dt, t, d)
+        if first_sphere[b + 1] - first_sphere[b] == 1:  # its orientation stays (see below)
+            new_q, new_l, new_spin, body_loss = quaternion, sphere_l, sphere_spin, sphere_loss
+        q[j], q[j + 1], q[j + 2], q[j + 3] = new_q
+        L[k], L[k + 1], L[k + 2] = new_l
+        w[k], w[k + 1], w[k + 2] = new_spin
+        loss[b] = body_loss
+
+
 @njit(cache=True, error_model="numpy")
 def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
-    q = bodies.quaternion
-    inertia = bodies.principal_inertia
-    L = bodies.angular_momentum
-    w = bodies.angular_velocity
-    loss = bodies.rotation_loss
-    torque, first_sphere = bodies.torque, bodies.first_sphere.view(UNSIGNED)
-    for b in range(bodies.mass.shape[0]):
-        t0 = torque[b, 0]
-        t1 = torque[b, 1]
-        t2 = torque[b, 2]
-        d0, d1, d2 = _damped_torque(t0, t1, t2, w[b, 0], w[b, 1], w[b, 2], alpha)
-        t0, t1, t2 = t0 + d0, t1 + d1, t2 + d2
-        if first_sphere[b + 1] - first_sphere[b] == 1:
-            loss[b] = _spin_sphere(
-                L.reshape(-1), w.reshape(-1), inertia.reshape(-1), b, dt, t0, t1, t2, d0, d1, d2
-            )
-            if track_sphere_orientation:
-                _turn_sphere(q.reshape(-1), w.reshape(-1), b, dt)
-            continue
-        q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
-        # reciprocals once: divisions and square roots sit on the critical path of each body
-        k0, k1, k2 = 1.0 / inertia[b, 0], 1.0 / inertia[b, 1], 1.0 / inertia[b, 2]
-        # angular momentum and body angular velocity at time t
-        lb0, lb1, lb2 = rotate_to_body(
-            q0,
-            q1,
-            q2,
-            q3,
-            L[b, 0] + 0.5 * dt * t0,
-            L[b, 1] + 0.5 * dt * t1,
-            L[b, 2] + 0.5 * dt * t2,
-        )
-        r0, r1, r2, r3 = quaternion_rate(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
-        h0, h1 = q0 + 0.5 * dt * r0, q1 + 0.5 * dt * r1
-        h2, h3 = q2 + 0.5 * dt * r2, q3 + 0.5 * dt * r3
-        unit = inverse_norm(h0 * h0 + h1 * h1 + h2 * h2 + h3 * h3)
-        h0, h1, h2, h3 = h0 * unit, h1 * unit, h2 * unit, h3 * unit
-        L[b, 0] += dt * t0
-        L[b, 1] += dt * t1
-        L[b, 2] += dt * t2
-        # the mid-step spin seen in the mid-step orientation (second order)
-        lb0, lb1, lb2 = rotate_to_body(h0, h1, h2, h3, L[b, 0], L[b, 1], L[b, 2])
-        r0, r1, r2, r3 = quaternion_rate(h0, h1, h2, h3, lb0 * k0, lb1 * k1, lb2 * k2)
-        q0, q1, q2, q3 = q0 + dt * r0, q1 + dt * r1, q2 + dt * r2, q3 + dt * r3
-        unit = inverse_norm(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        q0, q1, q2, q3 = q0 * unit, q1 * unit, q2 * unit, q3 * unit
-        q[b, 0], q[b, 1], q[b, 2], q[b, 3] = q0, q1, q2, q3
-        # the stored spin is consistent with the stored L and q: omega = R I^-1 R^T L
-        lb0, lb1, lb2 = rotate_to_body(q0, q1, q2, q3, L[b, 0], L[b, 1], L[b, 2])
-        n0, n1, n2 = rotate_to_world(q0, q1, q2, q3, lb0 * k0, lb1 * k1, lb2 * k2)
-        loss[b] = -(
-            (d0 * 0.5 * (w[b, 0] + n0) + d1 * 0.5 * (w[b, 1] + n1) + d2 * 0.5 * (w[b, 2] + n2)) * dt
-        )
-        w[b, 0], w[b, 1], w[b, 2] = n0, n1, n2
-    accumulators[1] += ordered_sum(loss, bodies.mass.shape[0])
+    n = bodies.mass.shape[0]
+    first_sphere = bodies.first_sphere.view(UNSIGNED)
+    q, w = bodies.quaternion.reshape(-1), bodies.angular_velocity.reshape(-1)
+    _rotation_loop(
+        bodies.torque.reshape(-1),
+        q,
+        bodies.angular_momentum.reshape(-1),
+        w,
+        bodies.principal_inertia.reshape(-1),
+        bodies.rotation_loss,
+        first_sphere,
+        dt,
+        alpha,
+        n,
+    )
+    if track_sphere_orientation:
+        for b in range(n):
+            if first_sphere[b + 1] - first_sphere[b] == 1:
+                _turn_sphere(q, w, b, dt)
+    accumulators[1] += ordered_sum(bodies.rotation_loss, n)
 
 
 @njit(cache=True, error_model="numpy")
