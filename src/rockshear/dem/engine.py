@@ -20,7 +20,8 @@ the rotation kernel four times slower. Habits of the hot loops, each measured:
 - every array is bound to a local name before the loop (a record field read inside it
   cost an atomic incref/decref call per contact);
 - index arrays are read through unsigned views (no negative-index wraparound);
-- the pair force loop is vectorised, four pairs per instruction (contact.py says how);
+- the pair force loop, the rotation and the single-sphere body pass are vectorised, four
+  contacts or bodies per instruction (contact.py says how; noalias.py);
 - contacts carry their combined material, so a step combines nothing;
 - contacts read each sphere centre's velocity (set once per sphere when the spheres are
   placed) and write moments about the sphere centre (the gather adds o x F once per
