@@ -46,7 +46,7 @@ from .contact import (
     wall_contact_geometry,
 )
 from .integrate import (
-    body_status,
+    first_failing_body,
     move_single_spheres,
     move_walls,
     place_member_spheres,
@@ -60,18 +60,6 @@ from .timestep import critical_time_step
 
 class SimulationError(RuntimeError):
     """A guard of the step loop tripped: the message names the step, the body and the cause."""
-
-
-@njit(cache=True, error_model="numpy")
-def _check_bodies(bodies, lo, hi):
-    """(status, body) for the first body with a non-finite state or outside the domain."""
-    position, velocity = bodies.position.reshape(-1), bodies.velocity.reshape(-1)
-    momentum = bodies.angular_momentum.reshape(-1)
-    for b in range(bodies.mass.shape[0]):
-        status = body_status(position, velocity, momentum, b, lo, hi)
-        if status != S.OK:
-            return status, b
-    return S.OK, -1
 
 
 @njit(cache=True, error_model="numpy")
@@ -124,7 +112,7 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
                 bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
             )
             largest_sq = place_member_spheres(bodies, spheres)
-            status, body = _check_bodies(bodies, params.domain_lo, params.domain_hi)
+            status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
         wall_travel = move_walls(walls, dt)
         counters[S.STEP] += 1
         accumulators[S.TIME] += dt

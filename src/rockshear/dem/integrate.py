@@ -29,33 +29,35 @@ from .vector import cross, inverse_norm, quaternion_rate, rotate_to_body, rotate
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _add_loads(loads, forces, torques, start, stop):
-    """loads + the forces and torques of rows start:stop. Open contacts hold zero rows:
-    summing them beats an unpredictable branch."""
+def _add_row(loads, forces, torques, row):
+    """loads + the force and torque of one row. Open contacts hold zero rows: summing them
+    beats an unpredictable branch."""
     fx, fy, fz, tx, ty, tz = loads
+    return (
+        fx + forces[row, 0],
+        fy + forces[row, 1],
+        fz + forces[row, 2],
+        tx + torques[row, 0],
+        ty + torques[row, 1],
+        tz + torques[row, 2],
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _add_loads(loads, forces, torques, start, stop):
+    """loads + the forces and torques of rows start:stop, in order."""
     for k in range(start, stop):
-        fx += forces[k, 0]
-        fy += forces[k, 1]
-        fz += forces[k, 2]
-        tx += torques[k, 0]
-        ty += torques[k, 1]
-        tz += torques[k, 2]
-    return fx, fy, fz, tx, ty, tz
+        loads = _add_row(loads, forces, torques, k)
+    return loads
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _add_slot_loads(forces, torques, slot, start, stop):
     """The forces and torques of the slot rows slot[start:stop], summed in that order."""
-    fx = fy = fz = tx = ty = tz = 0.0
+    loads = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for k in range(start, stop):
-        row = slot[k]
-        fx += forces[row, 0]
-        fy += forces[row, 1]
-        fz += forces[row, 2]
-        tx += torques[row, 0]
-        ty += torques[row, 1]
-        tz += torques[row, 2]
-    return fx, fy, fz, tx, ty, tz
+        loads = _add_row(loads, forces, torques, slot[k])
+    return loads
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -86,9 +88,10 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     """Gather contact forces and torques onto bodies in a fixed order (no racing scatter).
 
     Each contact has already written its force, and its moment about the sphere's centre,
-    into slots of its own; the slots of one sphere form one contiguous range, summed here
-    in order. A sphere's load then adds its moment o x F about the centroid (o the sphere
-    centre relative to the centroid), once per sphere instead of once per contact.
+    into slot rows of its own; each sphere's rows are listed together (pairs.slot) and
+    summed here in that order. A sphere's load then adds its moment o x F about the
+    centroid (o the sphere centre relative to the centroid), once per sphere instead of
+    once per contact.
     """
     first_sphere = bodies.first_sphere.view(UNSIGNED)
     position, mass, body_force, body_torque = (
@@ -424,6 +427,18 @@ def _advance_single_spheres(body_in, motion, sphere_out, loss, dt, alpha, gravit
 
 
 @njit(cache=True, error_model="numpy")
+def first_failing_body(bodies, lo, hi):
+    """(status, body) for the first body with a non-finite state or outside the domain."""
+    position, velocity = bodies.position.reshape(-1), bodies.velocity.reshape(-1)
+    momentum = bodies.angular_momentum.reshape(-1)
+    for b in range(bodies.mass.shape[0]):
+        status = body_status(position, velocity, momentum, b, lo, hi)
+        if status != S.OK:
+            return status, b
+    return S.OK, -1
+
+
+@njit(cache=True, error_model="numpy")
 def single_sphere_arrays(bodies, spheres):
     """The array arguments of _advance_single_spheres, bound from the records, flat."""
     body_in = (
@@ -472,7 +487,7 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     arrays = single_sphere_arrays(bodies, spheres)
     flags = (params.damp_gravity, lo, hi)
     failing = _advance_single_spheres(*arrays, dt, params.local_damping, gravity, flags, n)
-    position, velocity, L, w = arrays[1]
+    w = arrays[1][3]
     if params.track_sphere_orientation:
         q = bodies.quaternion.reshape(-1)
         for b in range(n):
@@ -482,8 +497,5 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     largest = largest_value(bodies.displacement_sq, n)
     if failing == 0:
         return largest, S.OK, -1
-    for b in range(n):  # the first failing body, as the separate stages report it
-        status = body_status(position, velocity, L, b, lo, hi)
-        if status != S.OK:
-            return largest, status, b
-    return largest, S.OK, -1
+    status, body = first_failing_body(bodies, lo, hi)  # as the separate stages report it
+    return largest, status, body
