@@ -7,9 +7,14 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-from rockshear import analysis
-from rockshear.findings import findings
-from rockshear.lab import LabDataError, load_reference, read_lab_curves, read_study_reference
+from rockshear.analysis import strength as analysis
+from rockshear.analysis.findings import findings
+from rockshear.analysis.lab import (
+    LabDataError,
+    load_reference,
+    read_lab_curves,
+    read_study_reference,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "resources/lab/study_2014.yaml"

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from rockshear.config import ConfigError, load_config, read_yaml, validate
+from rockshear.pipeline.config import ConfigError, load_config, read_yaml, validate
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -24,7 +24,7 @@ from rockshear.dem.contact import series_stiffness
 from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import matrix_from_quaternion
-from rockshear.templates import default_templates
+from rockshear.protocol.templates import default_templates
 from scenes import add_closed_box
 
 RHO = 2650.0  # kg/m^3, rock

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from rockshear import analysis
+from rockshear.analysis import strength as analysis
+from rockshear.analysis.lab import read_study_reference
 from rockshear.figures import curves
-from rockshear.lab import read_study_reference
 from test_analysis import STRAIN, STUDY, softening_curve
 
 matplotlib.use("Agg")

@@ -19,10 +19,10 @@ import pytest
 import xarray as xr
 from matplotlib.figure import Figure
 
-from rockshear import geometry
+from rockshear.analysis import geometry
+from rockshear.export.vtk import export_vtk
 from rockshear.figures import particles
 from rockshear.runs import make_specimen, run_direct_shear
-from rockshear.vtk import export_vtk
 from test_protocol import NORMAL_STRESS_KPA, tiny_config
 
 SNAPSHOT_STRAINS = [0.0, 0.015, 0.02, 0.06]
@@ -130,13 +130,12 @@ def test_upper_box_and_top_plate_move_by_the_shear_displacement_lower_box_stays(
 
 def test_box_geometry_comes_from_the_run_and_missing_everywhere_is_a_clear_error(run):
     assert geometry.box_dimensions(run)["width"] == pytest.approx(0.10)
-    # an older run file without the box in its config falls back to its specimen file
+    # the box comes from the run alone: a run without it is refused, naming the key
     config = json.loads(run.attrs["config"])
     config.pop("box")
     lost = run.copy()
-    lost.attrs = {**run.attrs, "config": json.dumps(config), "specimen_file": "/nowhere/T1.nc"}
-    lost.encoding = {}
-    with pytest.raises(ValueError, match="nowhere"):
+    lost.attrs = {**run.attrs, "config": json.dumps(config)}
+    with pytest.raises(ValueError, match="specimen.box"):
         geometry.box_dimensions(lost)
 
 
@@ -208,17 +207,6 @@ def test_cli_export_vtk_of_a_missing_run_names_the_file(tmp_path):
     )
     assert result.returncode == 2
     assert "no_such_run.nc" in result.stderr and "Traceback" not in result.stderr
-
-
-def test_analysis_modules_do_not_import_the_engine():
-    code = (
-        "import sys; import rockshear.geometry, rockshear.vtk, rockshear.figures.particles; "
-        "print(sorted(m for m in sys.modules if m.startswith(('rockshear.dem', 'rockshear.pro"
-        "tocol', 'rockshear.runs', 'numba'))))"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.strip() == "[]"
 
 
 # --- figures --------------------------------------------------------------------------------

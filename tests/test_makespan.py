@@ -3,7 +3,7 @@
 import pytest
 
 from rockshear.cli import main as cli_main
-from rockshear.makespan import (
+from rockshear.pipeline.makespan import (
     Job,
     campaign_jobs,
     critical_path,

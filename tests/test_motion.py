@@ -25,7 +25,7 @@ from rockshear.dem.integrate import _rotation_loop
 from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import matrix_from_quaternion, random_rotation
-from rockshear.templates import default_templates
+from rockshear.protocol.templates import default_templates
 
 RHO = 2650.0  # kg/m^3
 RADIUS = 0.01  # m, radius of the volume-equivalent sphere

@@ -19,7 +19,7 @@ from rockshear.dem.clump import scale_clump
 from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import random_rotation
-from rockshear.templates import default_templates
+from rockshear.protocol.templates import default_templates
 from scenes import add_closed_box
 
 RHO = 2650.0

@@ -14,10 +14,10 @@ import pytest
 import xarray as xr
 import yaml
 
-from rockshear import io
-from rockshear.config import validate
+from rockshear.pipeline.config import validate
 from rockshear.protocol.direct_shear import DirectShearTest, Interrupted, scene_from_specimen
 from rockshear.runs import make_specimen, run_direct_shear
+from rockshear.store import io
 
 TINY = {
     "gradations": {"T": {"d_min": 0.018, "d_max": 0.024}},

@@ -6,8 +6,8 @@ from types import SimpleNamespace
 import netCDF4
 import pytest
 
-from rockshear import resources
-from rockshear.config import load_config
+from rockshear.pipeline import resources
+from rockshear.pipeline.config import load_config
 
 STUDY = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml")
 

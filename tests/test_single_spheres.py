@@ -23,7 +23,7 @@ from rockshear.dem.engine import Simulation
 from rockshear.dem.integrate import _advance_single_spheres, single_sphere_arrays
 from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.scene import Scene
-from rockshear.templates import default_templates
+from rockshear.protocol.templates import default_templates
 from scenes import add_closed_box
 
 RHO = 2650.0

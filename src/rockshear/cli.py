@@ -95,14 +95,14 @@ def build_parser():
 
 def _run(args):
     if args.command == "bench":
-        from .bench import main as bench_main
+        from .bench.benchmark import main as bench_main
 
         bench_main(args.particles, args.steps, args.json, args.parents, args.repeat)
         return 0
     if args.command == "export-vtk":
         from pathlib import Path
 
-        from .vtk import export_vtk
+        from .export.vtk import export_vtk
 
         run = Path(args.run)
         out_dir = Path(args.output or run.with_name(f"{run.stem}_vtk"))
@@ -110,8 +110,8 @@ def _run(args):
         print(f"wrote {len(written)} files to {out_dir}")
         return 0
     if args.command == "makespan":
-        from .config import load_config
-        from .makespan import main as makespan_main
+        from .pipeline.config import load_config
+        from .pipeline.makespan import main as makespan_main
 
         if args.job_overhead_s < 0:
             raise ValueError(f"--job-overhead-s: must be >= 0, got {args.job_overhead_s}")
@@ -124,7 +124,7 @@ def _run(args):
             load_config(args.config) if args.config else None,
         )
         return 0
-    from .config import load_config
+    from .pipeline.config import load_config
 
     config = load_config(args.config)
     if args.command == "specimen":

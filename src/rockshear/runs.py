@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io
-from .protocol.direct_shear import Checkpointer, DirectShearTest, Interrupted
+from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
-from .provenance import engine_version
+from .store import io
+from .store.provenance import engine_version
 
 
 class Progress:
@@ -161,7 +161,7 @@ def run_direct_shear(
         progress.say(f"warning: {warning}")
     # the box travels with the run, so figures and VTK draw it without the specimen file
     used = {**config_slice(config, "contact", "engine", "test"), "box": config["specimen"]["box"]}
-    dataset = io.run_dataset(test, specimen_path, used)
+    dataset = io.run_dataset(test, specimen_path, used, RECORDED)
     io.write_atomically(dataset, output)
     checkpoint_path.unlink(missing_ok=True)
     tau = dataset["shear_stress"].values

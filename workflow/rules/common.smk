@@ -1,11 +1,11 @@
 # Config validation, the campaign's target lists and config slices: Python helpers only.
 import os
 
-from rockshear.config import validate as validate_config
-from rockshear.provenance import analysis_version, engine_version
-from rockshear import resources as job_resources
+from rockshear.pipeline.config import validate as validate_config
+from rockshear.store.provenance import analysis_version, engine_version
+from rockshear.pipeline import resources as job_resources
 
-# fills the schema's defaults (workflow/schemas/config.schema.yaml) and fails with the key
+# fills the schema's defaults (src/rockshear/pipeline/data/config.schema.yaml) and fails with the key
 # path and the allowed values before any job starts
 validate_config(config)
 
@@ -101,7 +101,7 @@ def specimen_slice(wildcards):
     }
 
 
-# resources of the simulation jobs from the size of their run (src/rockshear/resources.py):
+# resources of the simulation jobs from the size of their run (src/rockshear/pipeline/resources.py):
 # runtime (minutes) = 2 x attempt x (30 s + clumps x steps / measured throughput), memory
 # from the clump count; a retry asks for twice, three times, ... as much
 def job_runtime(kind):

@@ -5,8 +5,8 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
 
-from rockshear.aggregate import gather, strain_grid  # noqa: E402
-from rockshear.io import write_atomically  # noqa: E402
+from rockshear.analysis.aggregate import gather, strain_grid  # noqa: E402
+from rockshear.store.io import write_atomically  # noqa: E402
 
 sm = snakemake  # noqa: F821
 # the run paths are literal: .../{gradation or k<stiffness>}/{sigma}kPa/seed{seed}.nc

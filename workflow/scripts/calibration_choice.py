@@ -7,13 +7,19 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake g
 import xarray as xr  # noqa: E402
 import yaml  # noqa: E402
 
-from rockshear.analysis import calibration_error, calibration_table, select_stiffness  # noqa: E402
-from rockshear.io import write_table, write_text_atomically  # noqa: E402
-from rockshear.lab import reference_for  # noqa: E402
+from rockshear.analysis.lab import reference_for  # noqa: E402
+from rockshear.analysis.strength import calibration_error, calibration_table, select_stiffness  # noqa: E402
+from rockshear.store.files import write_text_atomically  # noqa: E402
+from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
 options = sm.params[0]["analysis"]
-reference = reference_for(sm.input, sm.params[0])
+reference = reference_for(
+    sm.input.study,
+    getattr(sm.input, "curves", None),
+    sm.params[0]["analysis"],
+    sm.params[0]["box_width"],
+)
 with xr.open_dataset(sm.input.dataset) as calibration:
     runs = calibration_table(
         calibration, options["smoothing_records"], options["initial_slope_strain"]

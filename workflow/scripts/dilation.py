@@ -6,8 +6,8 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake g
 
 import xarray as xr  # noqa: E402
 
-from rockshear.analysis import dilation_table  # noqa: E402
-from rockshear.io import write_table  # noqa: E402
+from rockshear.analysis.strength import dilation_table  # noqa: E402
+from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
 options = sm.params[0]["analysis"]

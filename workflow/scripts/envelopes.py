@@ -6,14 +6,19 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake g
 
 import pandas as pd  # noqa: E402
 
-from rockshear.analysis import bootstrap_envelope, envelope_fits  # noqa: E402
-from rockshear.io import write_table  # noqa: E402
-from rockshear.lab import reference_for  # noqa: E402
+from rockshear.analysis.lab import reference_for  # noqa: E402
+from rockshear.analysis.strength import bootstrap_envelope, envelope_fits  # noqa: E402
+from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
 options = sm.params[0]["analysis"]
 strength = pd.read_csv(sm.input.strength)
-reference = reference_for(sm.input, sm.params[0])
+reference = reference_for(
+    sm.input.study,
+    getattr(sm.input, "curves", None),
+    sm.params[0]["analysis"],
+    sm.params[0]["box_width"],
+)
 fits = envelope_fits(strength, reference)
 bands = bootstrap_envelope(strength, options["bootstrap_samples"], options["bootstrap_seed"])
 write_table(fits, sm.output.fits)

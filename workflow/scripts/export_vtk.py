@@ -4,7 +4,7 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
 
-from rockshear.vtk import export_vtk  # noqa: E402
+from rockshear.export.vtk import export_vtk  # noqa: E402
 
 sm = snakemake  # noqa: F821
 written = export_vtk(sm.input[0], sm.output[0])

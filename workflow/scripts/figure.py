@@ -15,9 +15,9 @@ matplotlib.use("Agg")
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from rockshear.analysis.lab import reference_for  # noqa: E402
 from rockshear.figures import curves, particles  # noqa: E402
-from rockshear.io import save_figure  # noqa: E402
-from rockshear.lab import reference_for  # noqa: E402
+from rockshear.store.io import save_figure  # noqa: E402
 
 sm = snakemake  # noqa: F821
 inputs, name = sm.input, sm.params.figure
@@ -32,7 +32,10 @@ def table(key):
 
 
 def reference():
-    return reference_for(inputs, sm.params.lab)
+    lab = sm.params.lab
+    return reference_for(
+        inputs.study, getattr(inputs, "curves", None), lab["analysis"], lab["box_width"]
+    )
 
 
 DRAW = {

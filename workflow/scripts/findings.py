@@ -6,9 +6,9 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake g
 
 import pandas as pd  # noqa: E402
 
-from rockshear.findings import findings  # noqa: E402
-from rockshear.io import write_table  # noqa: E402
-from rockshear.lab import reference_for  # noqa: E402
+from rockshear.analysis.findings import findings  # noqa: E402
+from rockshear.analysis.lab import reference_for  # noqa: E402
+from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
 table = findings(
@@ -16,7 +16,12 @@ table = findings(
     pd.read_csv(sm.input.fits),
     pd.read_csv(sm.input.dilation),
     pd.read_csv(sm.input.calibration),
-    reference_for(sm.input, sm.params[0]),
+    reference_for(
+        sm.input.study,
+        getattr(sm.input, "curves", None),
+        sm.params[0]["analysis"],
+        sm.params[0]["box_width"],
+    ),
     sm.params.gradation_order,
 )
 write_table(table, sm.output[0])

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from rockshear.config import validate
+from rockshear.pipeline.config import validate
 from rockshear.runs import make_specimen, run_direct_shear
 
 

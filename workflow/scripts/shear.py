@@ -11,7 +11,7 @@ import os  # noqa: E402
 
 import yaml  # noqa: E402
 
-from rockshear.config import validate  # noqa: E402
+from rockshear.pipeline.config import validate  # noqa: E402
 from rockshear.runs import run_direct_shear  # noqa: E402
 
 sm = snakemake  # noqa: F821

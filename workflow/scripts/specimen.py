@@ -4,7 +4,7 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
 
-from rockshear.config import validate  # noqa: E402
+from rockshear.pipeline.config import validate  # noqa: E402
 from rockshear.runs import make_specimen  # noqa: E402
 
 sm = snakemake  # noqa: F821

@@ -7,7 +7,7 @@ grayscale print. Each function returns a Figure; the rule scripts write the file
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..analysis import apparent_friction_angle, power_law, smoothed
+from ..analysis.strength import apparent_friction_angle, power_law, smoothed
 
 STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
 MARKERS = ["o", "s", "^", "D", "v", "P"]

@@ -33,9 +33,9 @@ import numpy as np
 from ..dem.engine import Simulation
 from ..dem.scene import Scene
 from ..dem.vector import matrix_from_quaternion
-from ..templates import templates_from_mapping
 from . import measurements as M
 from .shear_box import MOVING_WITH_UPPER_BOX, UPPER_BOX, ShearBox
+from .templates import templates_from_mapping
 
 QUASI_STATIC_LIMIT = 1e-3
 

@@ -16,14 +16,12 @@
    is then held in place.
 """
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from ..dem.engine import Simulation
 from ..dem.scene import Scene
 from ..dem.vector import matrix_from_quaternion, quaternion_from_matrix
-from ..templates import default_templates, templates_from_mapping
+from ..store.specimen import Specimen
 from .measurements import (
     coordination_number,
     servo_velocity,
@@ -32,25 +30,9 @@ from .measurements import (
 )
 from .packing import place_clumps_in_column
 from .shear_box import ShearBox
+from .templates import default_templates, templates_from_mapping
 
 BOX_SIZE_RULE = 7.0  # box size / largest particle, the size-effect rule the study cites
-
-
-@dataclass
-class Specimen:
-    """A generated specimen: clump poses and what is needed to rebuild it exactly."""
-
-    gradation: str
-    seed: int
-    position: np.ndarray  # (n, 3) m
-    template_orientation: np.ndarray  # (n, 4) template frame -> world quaternion
-    template: np.ndarray  # (n,) int index into template_names
-    parent_diameter: np.ndarray  # (n,) m
-    mass: np.ndarray  # (n,) kg
-    template_names: list
-    template_members: list  # per template (k, 4) [x, y, z, radius]
-    top_plate_z: float
-    metadata: dict = field(default_factory=dict)
 
 
 def parent_diameters(d_min, d_max, distribution, std_fraction, target_mass, solid_density, rng):

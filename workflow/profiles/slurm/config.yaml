@@ -4,7 +4,7 @@
 #   snakemake --workflow-profile workflow/profiles/slurm
 # Each job is one single-threaded DEM run, one SLURM job. Its time limit (runtime, minutes)
 # and memory (mem_mb) come from the rules themselves, derived from the size of the run
-# (clump count x steps / measured throughput, src/rockshear/resources.py), and grow with
+# (clump count x steps / measured throughput, src/rockshear/pipeline/resources.py), and grow with
 # the attempt on each retry; the defaults below cover only the small aggregation jobs.
 executor: slurm
 jobs: 100

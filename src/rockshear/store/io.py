@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .files import write_atomically_with, write_text_atomically  # noqa: F401 (re-exported)
-from .protocol.specimen import Specimen
+from .files import write_atomically_with, write_text_atomically
 from .provenance import provenance
+from .specimen import Specimen
 
 XYZ = ("x", "y", "z")
 QUATERNION = ("w", "x", "y", "z")
@@ -118,14 +118,15 @@ def read_specimen(path):
 
 
 # --- runs ------------------------------------------------------------------------------------
-def run_dataset(test, specimen_path, config_slice):
-    """The time series, snapshots and metadata of a finished DirectShearTest."""
-    from .protocol.direct_shear import RECORDED
+def run_dataset(test, specimen_path, config_slice, recorded):
+    """The time series, snapshots and metadata of a finished DirectShearTest.
 
-    records = np.asarray(test.records, dtype=np.float64).reshape(-1, len(RECORDED))
+    ``recorded`` names the columns of ``test.records``: {name: (units, long_name)}.
+    """
+    records = np.asarray(test.records, dtype=np.float64).reshape(-1, len(recorded))
     data = {
         name: variable(("record",), records[:, k], units, long_name)
-        for k, (name, (units, long_name)) in enumerate(RECORDED.items())
+        for k, (name, (units, long_name)) in enumerate(recorded.items())
     }
     snaps = test.snapshots
     if snaps:

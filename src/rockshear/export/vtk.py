@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import geometry
-from .files import write_text_atomically
+from ..analysis import geometry
+from ..store.files import write_text_atomically
 
 
 def _vtk_type(dtype):

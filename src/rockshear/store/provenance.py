@@ -5,9 +5,9 @@ import subprocess
 from functools import lru_cache
 from pathlib import Path
 
-from . import __version__
+from .. import __version__
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
 
 
 @lru_cache(maxsize=1)
@@ -44,14 +44,16 @@ def engine_version():
     )
 
 
-ANALYSIS_MODULES = ("aggregate", "analysis", "findings", "lab", "tables", "geometry", "vtk")
+ANALYSIS_FOLDERS = ("analysis", "figures", "export", "store")
 
 
 @lru_cache(maxsize=1)
 def analysis_version():
-    """A hash of the analysis, figure and export code: a change redraws, never resimulates."""
-    modules = [PACKAGE_DIR / f"{name}.py" for name in ANALYSIS_MODULES]
-    return _code_hash([*modules, *sorted((PACKAGE_DIR / "figures").glob("*.py"))])
+    """A hash of the analysis, figure, export and store code: a change redraws, never
+    resimulates."""
+    return _code_hash(
+        path for folder in ANALYSIS_FOLDERS for path in sorted((PACKAGE_DIR / folder).glob("*.py"))
+    )
 
 
 def provenance():

@@ -15,7 +15,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-from .analysis import dilation, fit_power_law, peak_strength
+from .strength import dilation, fit_power_law, peak_strength
 
 CURVE_COLUMNS = {
     "gradation": str,
@@ -226,12 +226,12 @@ def load_reference(study_path, curves_path=None, smoothing_records=5, box_width=
     return LabReference(envelopes, rows, source, kind=kind, curves=curves)
 
 
-def reference_for(inputs, params):
-    """The reference of a rule: its inputs name the files, its params the analysis options."""
-    options = params["analysis"]
+def reference_for(study_path, curves_path, analysis_options, box_width):
+    """The reference an analysis step compares against: the study's file, the user's curves
+    (or None) and the ``analysis:`` options of the config (plain paths and dicts)."""
     return load_reference(
-        inputs.study,
-        getattr(inputs, "curves", None),
-        smoothing_records=options["smoothing_records"],
-        box_width=params["box_width"],
+        study_path,
+        curves_path,
+        smoothing_records=analysis_options["smoothing_records"],
+        box_width=box_width,
     )

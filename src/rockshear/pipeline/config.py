@@ -37,7 +37,7 @@ class ConfigError(ValueError):
 
 
 def schema():
-    text = resources.files("rockshear").joinpath("data/config.schema.yaml").read_text()
+    text = resources.files("rockshear.pipeline").joinpath("data/config.schema.yaml").read_text()
     return read_yaml(text)
 
 

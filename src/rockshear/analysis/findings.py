@@ -12,7 +12,7 @@ single runs fluctuate.
 import numpy as np
 import pandas as pd
 
-from .analysis import apparent_friction_angle
+from .strength import apparent_friction_angle
 
 
 def _verdict(checks):

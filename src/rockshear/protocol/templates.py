@@ -5,7 +5,7 @@ from importlib import resources
 import numpy as np
 import yaml
 
-from .dem.clump import ClumpTemplate
+from ..dem.clump import ClumpTemplate
 
 
 def templates_from_mapping(mapping):
@@ -23,5 +23,5 @@ def templates_from_mapping(mapping):
 
 def default_templates():
     """The four shipped crushed-rock shapes (elongated, flat, angular, bent)."""
-    text = resources.files("rockshear").joinpath("data/clump_templates.yaml").read_text()
+    text = resources.files("rockshear.protocol").joinpath("data/clump_templates.yaml").read_text()
     return templates_from_mapping(yaml.safe_load(text))

@@ -18,10 +18,7 @@ Conventions (those of the run file):
 """
 
 import json
-from functools import lru_cache
-from pathlib import Path
 
-import netCDF4
 import numpy as np
 
 CONTACT_VARIABLES = (
@@ -79,39 +76,19 @@ def particle_contacts(contacts):
     return contacts.isel(contact=np.nonzero(contacts["contact_body2"].values >= 0)[0])
 
 
-@lru_cache(maxsize=64)
-def _box_of_specimen_file(path):
-    # netCDF4 directly: with xarray 2026.9, reopening a file that another Dataset holds
-    # open, after an earlier open was closed, crashed the process (segfault)
-    with netCDF4.Dataset(path) as specimen:
-        return json.loads(specimen.getncattr("config"))["specimen"]["box"]
-
-
-def _specimen_box(run):
-    """The box config from the specimen file the run names (runs carry no box config)."""
-    name = Path(str(run.attrs.get("specimen_file", "")))
-    candidates = [name]
-    source = run.encoding.get("source")
-    if source and not name.is_absolute():
-        candidates += [parent / name for parent in Path(source).resolve().parents]
-    for path in candidates:
-        if name.name and path.is_file():
-            return _box_of_specimen_file(str(path.resolve()))
-    raise ValueError(
-        "the run file carries no box geometry (config attribute without 'box' or "
-        f"'specimen.box') and its specimen file {str(name)!r} was not found"
-    )
-
-
 def box_dimensions(run):
     """{"length", "width", "height", "wing_length"} of the shear box in m.
 
-    From the run's ``config`` attribute (key ``box`` or ``specimen.box``), else from the
-    config of the specimen file named in ``specimen_file`` (as given, or relative to the
-    run file's folders).
+    From the run's ``config`` attribute (key ``box``, or ``specimen.box``): every run records
+    the box it was sheared in, so the specimen file is not needed.
     """
     config = json.loads(run.attrs.get("config", "{}"))
-    box = config.get("box") or config.get("specimen", {}).get("box") or _specimen_box(run)
+    box = config.get("box") or config.get("specimen", {}).get("box")
+    if not box:
+        raise ValueError(
+            "the run file carries no box geometry (its config attribute has neither 'box' "
+            "nor 'specimen.box')"
+        )
     return {k: float(box[k]) for k in ("length", "width", "height", "wing_length")}
 
 

@@ -15,14 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .dem.clump import ClumpTemplate
-from .dem.engine import Simulation
-from .dem.scene import Scene
-from .protocol.packing import place_clumps_in_column
-from .protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
-from .provenance import engine_version
-from .templates import default_templates
+from .. import __version__
+from ..dem.clump import ClumpTemplate
+from ..dem.engine import Simulation
+from ..dem.scene import Scene
+from ..protocol.packing import place_clumps_in_column
+from ..protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
+from ..protocol.templates import default_templates
+from ..store.provenance import engine_version
 
 SHEAR_VELOCITY = 0.05  # m/s
 PARTICLE_STIFFNESS = 1e8  # N/m

@@ -1,0 +1,1 @@
+"""`rockshear bench`: the engine's step rate on a fixed clump packing."""

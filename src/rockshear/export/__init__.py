@@ -1,0 +1,1 @@
+"""Exports of run files for other tools (VTK for ParaView). No engine imports."""
