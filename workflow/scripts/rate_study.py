@@ -2,7 +2,8 @@
 
 Gradation A, 50 kPa, seeds 1 and 2, velocities 0.1, 0.05, 0.025 m/s, sheared to 8 % strain
 (the peak of these dense specimens comes well before). Peak = maximum of the shear stress
-smoothed by a 5-record moving average. Writes a CSV and prints a markdown table.
+smoothed by a 5-record centred moving average (rockshear.analysis.strength.peak_strength).
+Writes a CSV and prints a markdown table.
 
     python workflow/scripts/rate_study.py OUTDIR [--seeds 1 2] [--velocities 0.1 0.05 0.025]
 """
@@ -10,18 +11,17 @@ smoothed by a 5-record moving average. Writes a CSV and prints a markdown table.
 import argparse
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import xarray as xr
 
+from rockshear.analysis.strength import peak_strength
 from rockshear.pipeline.config import validate
 from rockshear.runs import make_specimen, run_direct_shear
 
 
 def peak(path, window=5):
-    tau = xr.open_dataset(path)["shear_stress"].values
-    smooth = np.convolve(tau, np.ones(window) / window, mode="valid")
-    return float(smooth.max())
+    with xr.open_dataset(path) as run:
+        return float(peak_strength(run, window, dim="record")["peak_shear_strength"])
 
 
 def main():

@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .strength import peak_strength
+
 # run-file name -> dataset name (the measured normal stress must not clash with the
 # normal_stress coordinate, the target)
 SERIES = {
@@ -47,13 +49,12 @@ def strain_grid(max_shear_strain, interval):
 
 
 def run_scalars(ds):
-    tau = ds["shear_stress"].values
     sigma = ds["normal_stress"].values[1:] if ds.sizes["record"] > 1 else ds["normal_stress"].values
     dz = ds["vertical_displacement"].values
-    k = int(np.argmax(tau))
+    peak = peak_strength(ds, 1, dim="record")
     return {
-        "peak_shear_stress": float(tau[k]),
-        "strain_at_peak": float(ds["shear_strain"].values[k]),
+        "peak_shear_stress": float(peak["peak_shear_strength"]),
+        "strain_at_peak": float(peak["strain_at_peak"]),
         "mean_normal_stress": float(sigma.mean()),
         "normal_stress_std": float(sigma.std()),
         "max_compression": float(max(0.0, -dz.min())),

@@ -19,20 +19,24 @@ from scipy.optimize import OptimizeWarning, curve_fit
 # --- curves ------------------------------------------------------------------------------------
 
 
-def smoothed(curve, records):
-    """Centred moving average over the strain grid (points beyond a run's end stay NaN)."""
-    mean = curve.rolling(shear_strain=records, center=True, min_periods=1).mean()
+def smoothed(curve, records, dim="shear_strain"):
+    """Centred moving average along ``dim`` (points beyond a run's end stay NaN)."""
+    mean = curve.rolling({dim: records}, center=True, min_periods=1).mean()
     return mean.where(curve.notnull())
 
 
-def _at_extreme(curve, which):
-    """Value and strain at the max (or min) along shear_strain; NaN for an empty run."""
-    empty = curve.isnull().all("shear_strain")
+def _at_extreme(curve, which, strain=None, dim="shear_strain"):
+    """Value and strain at the max (or min) along ``dim``; NaN for an empty run.
+
+    ``strain`` defaults to the ``dim`` coordinate (the strain grid of a dataset).
+    """
+    strain = curve[dim] if strain is None else strain
+    empty = curve.isnull().all(dim)
     filled = curve.fillna(-np.inf if which == "max" else np.inf)
-    index = filled.argmax("shear_strain") if which == "max" else filled.argmin("shear_strain")
-    value = curve.isel(shear_strain=index).where(~empty)
-    strain = curve["shear_strain"].isel(shear_strain=index).where(~empty)
-    return value.drop_vars("shear_strain"), strain.drop_vars("shear_strain")
+    index = filled.argmax(dim) if which == "max" else filled.argmin(dim)
+    value = curve.isel({dim: index}).where(~empty)
+    at = strain.isel({dim: index}).where(~empty)
+    return value.drop_vars(dim, errors="ignore"), at.drop_vars(dim, errors="ignore")
 
 
 def _at_end(curve):
@@ -41,9 +45,15 @@ def _at_end(curve):
     return curve.isel(shear_strain=last).drop_vars("shear_strain")
 
 
-def peak_strength(ds, smoothing_records):
-    """Peak shear strength (Pa) and the strain at it, from the smoothed shear stress."""
-    peak, strain = _at_extreme(smoothed(ds["shear_stress"], smoothing_records), "max")
+def peak_strength(ds, smoothing_records, dim="shear_strain"):
+    """Peak shear strength (Pa) and the strain at it, from the smoothed shear stress.
+
+    The one definition of the peak: ``dim`` is ``shear_strain`` on a dataset's strain grid,
+    or ``record`` in a run file (whose ``shear_strain`` variable runs along the records);
+    ``smoothing_records=1`` gives the largest recorded value.
+    """
+    curve = smoothed(ds["shear_stress"], smoothing_records, dim)
+    peak, strain = _at_extreme(curve, "max", ds["shear_strain"], dim)
     return xr.Dataset(
         {
             "peak_shear_strength": peak.assign_attrs(
