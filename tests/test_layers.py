@@ -53,3 +53,29 @@ def test_engine_imports_nothing_else_of_rockshear(path):
         if name.split(".")[0] == "rockshear" and not name.startswith("rockshear.dem")
     ]
     assert outside == []
+
+
+def test_importing_the_engine_leaves_its_cache_files_alone(tmp_path):
+    """A copy of dem/ with a stale cached kernel: importing it keeps the file (only
+    ``drop_stale_cache`` removes it, and only when called)."""
+    import shutil
+
+    copy = tmp_path / "rockshear"
+    copy.mkdir()
+    (copy / "__init__.py").write_text("")
+    shutil.copytree(PACKAGE / "dem", copy / "dem", ignore=shutil.ignore_patterns("__pycache__"))
+    stale = copy / "dem" / "__pycache__" / "engine.step-1.py311.nbi"
+    stale.parent.mkdir()
+    stale.write_bytes(b"stale")
+    env = {"PYTHONPATH": str(tmp_path), "PYTHONDONTWRITEBYTECODE": "1", "PATH": "/usr/bin:/bin"}
+
+    def python(code):
+        result = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env
+        )
+        assert result.returncode == 0, result.stderr
+
+    python("import rockshear.dem, rockshear.dem.engine, rockshear.dem.cache")
+    assert stale.exists()
+    python("from rockshear.dem.cache import drop_stale_cache; drop_stale_cache()")
+    assert not stale.exists()

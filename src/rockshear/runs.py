@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .dem.cache import drop_stale_cache
 from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
 from .store import io
@@ -62,6 +63,7 @@ def config_slice(config, *keys):
 
 
 def make_specimen(config, gradation, seed, output, stream=None):
+    drop_stale_cache()
     progress = Progress(f"specimen {gradation} seed {seed}", stream)
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
     dataset = io.specimen_dataset(
@@ -110,6 +112,7 @@ def run_direct_shear(
     With ``resume`` a checkpoint next to the output (``OUTPUT.checkpoint.npz``) is continued;
     the result equals an uninterrupted run bit for bit.
     """
+    drop_stale_cache()
     specimen = io.read_specimen(specimen_path)
     output = Path(output)
     test = DirectShearTest(specimen, config, normal_stress_kpa * 1e3, stiffness)

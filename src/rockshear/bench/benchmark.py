@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..dem.cache import drop_stale_cache
 from ..dem.clump import ClumpTemplate
 from ..dem.engine import Simulation
 from ..dem.scene import Scene
@@ -117,6 +118,7 @@ def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_P
     """Time ``steps`` steps ``repeat`` times, each from the same state (so each repetition
     does exactly the same work) and report the median repetition: on a shared machine the
     median of several is the figure, a single run may land in a burst of other load."""
+    drop_stale_cache()
     sim, box, walls = dense_packing(particles, progress, n_parents)
     for name in MOVING_WITH_UPPER_BOX:
         sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
