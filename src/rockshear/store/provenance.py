@@ -1,5 +1,6 @@
 """Where a result came from: package version, git commit, engine code version."""
 
+import ast
 import hashlib
 import subprocess
 from functools import lru_cache
@@ -26,34 +27,62 @@ def git_commit():
     return out.stdout.strip() if out.returncode == 0 else "unknown"
 
 
-def _code_hash(paths):
+def _without_docstrings(tree):
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+def _source_digest(path):
+    """What the code does: its syntax tree without docstrings (comments are not in it)."""
+    tree = _without_docstrings(ast.parse(path.read_text(), filename=str(path)))
+    return ast.dump(tree, annotate_fields=False).encode()
+
+
+def _code_hash(root, folders, data_patterns=()):
+    """A hash of the Python sources of ``folders`` under ``root`` (as syntax trees) and the
+    bytes of the data files matching ``data_patterns``, each under its relative path."""
     digest = hashlib.sha1()
-    for path in paths:
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
+    for folder in folders:
+        for path in sorted((root / folder).glob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(_source_digest(path))
+    for pattern in data_patterns:
+        for path in sorted(root.glob(pattern)):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
 
 
-@lru_cache(maxsize=1)
-def engine_version():
-    """A hash of the physics code (engine and test protocol): changes when results may."""
-    return _code_hash(
-        path
-        for folder in ("dem", "protocol")
-        for path in sorted((PACKAGE_DIR / folder).glob("*.py"))
-    )
-
-
+ENGINE_FOLDERS = ("dem", "protocol")
+ENGINE_DATA = ("protocol/data/*.yaml",)  # the clump templates
 ANALYSIS_FOLDERS = ("analysis", "figures", "export", "store")
 
 
-@lru_cache(maxsize=1)
-def analysis_version():
+def engine_version(package_dir=None):
+    """A hash of what a specimen or run depends on: the engine and the test protocol (their
+    code, not their docstrings or comments) and the protocol's template data. Changes
+    exactly when the results may. ``package_dir``: another copy of the package (tests)."""
+    if package_dir is None:
+        return _installed_versions()[0]
+    return _code_hash(Path(package_dir), ENGINE_FOLDERS, ENGINE_DATA)
+
+
+def analysis_version(package_dir=None):
     """A hash of the analysis, figure, export and store code: a change redraws, never
     resimulates."""
-    return _code_hash(
-        path for folder in ANALYSIS_FOLDERS for path in sorted((PACKAGE_DIR / folder).glob("*.py"))
-    )
+    if package_dir is None:
+        return _installed_versions()[1]
+    return _code_hash(Path(package_dir), ANALYSIS_FOLDERS)
+
+
+@lru_cache(maxsize=1)
+def _installed_versions():
+    return engine_version(PACKAGE_DIR), analysis_version(PACKAGE_DIR)
 
 
 def provenance():

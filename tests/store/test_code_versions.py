@@ -1,0 +1,64 @@
+"""The code versions change exactly when behaviour can: on a copy of the package, a comment
+or docstring edit leaves them as they are; a code edit or a template data edit changes them."""
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from rockshear.store.provenance import analysis_version, engine_version
+
+PACKAGE = Path(__file__).resolve().parents[2] / "src" / "rockshear"
+
+
+@pytest.fixture
+def package(tmp_path):
+    copy = tmp_path / "rockshear"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
+
+
+def _edit(path, old, new):
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_the_copy_has_the_versions_of_the_package(package):
+    assert engine_version(package) == engine_version()
+    assert analysis_version(package) == analysis_version()
+
+
+def test_comment_and_docstring_edits_leave_the_engine_version(package):
+    before = engine_version(package)
+    engine = package / "dem" / "contact.py"
+    engine.write_text("# a new comment\n" + engine.read_text() + "\n# and one at the end\n")
+    _edit(package / "protocol" / "specimen.py", '"""Specimen generation:', '"""Specimens:')
+    _edit(package / "protocol" / "direct_shear.py", '    """', '    """Reworded. ')
+    assert engine_version(package) == before
+
+
+def test_a_code_edit_in_the_engine_or_the_protocol_changes_the_engine_version(package):
+    before = engine_version(package)
+    _edit(package / "protocol" / "specimen.py", "BOX_SIZE_RULE = 7.0", "BOX_SIZE_RULE = 7.5")
+    assert engine_version(package) != before
+
+
+def test_a_template_data_edit_changes_the_engine_version(package):
+    before = engine_version(package)
+    templates = package / "protocol" / "data" / "clump_templates.yaml"
+    templates.write_text(templates.read_text() + "\nextra: [[0.0, 0.0, 0.0, 1.0]]\n")
+    assert engine_version(package) != before
+
+
+def test_analysis_edits_change_the_analysis_version_only(package):
+    engine, analysis = engine_version(package), analysis_version(package)
+    _edit(package / "figures" / "curves.py", "def gray(k, n):", "def gray(k, n, unused=0):")
+    assert analysis_version(package) != analysis
+    assert engine_version(package) == engine
+
+
+def test_a_new_module_in_an_analysis_folder_changes_the_analysis_version(package):
+    analysis = analysis_version(package)
+    (package / "analysis" / "extra.py").write_text("VALUE = 1\n")
+    assert analysis_version(package) != analysis
