@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .dem.cache import drop_stale_cache
+from .pipeline import stages
 from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
 from .store import io
@@ -58,17 +59,11 @@ class Progress:
         self.stream.flush()
 
 
-def config_slice(config, *keys):
-    return {k: config[k] for k in keys}
-
-
 def make_specimen(config, gradation, seed, output, stream=None):
     drop_stale_cache()
     progress = Progress(f"specimen {gradation} seed {seed}", stream)
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
-    dataset = io.specimen_dataset(
-        specimen, config_slice(config, "gradations", "templates", "specimen", "contact", "engine")
-    )
+    dataset = io.specimen_dataset(specimen, stages.specimen_slice(config, gradation))
     io.write_atomically(dataset, output)
     m = specimen.metadata
     progress.say(
@@ -82,8 +77,7 @@ def run_key(config, specimen, normal_stress_kpa, stiffness):
     """Identifies what a checkpoint may be resumed for: parameters, specimen, engine code."""
     digest = hashlib.sha1()
     for part in (
-        json.dumps(config_slice(config, "test", "contact", "engine"), sort_keys=True),
-        json.dumps(config["specimen"]["box"], sort_keys=True),
+        json.dumps(stages.shear_slice(config), sort_keys=True),
         repr((float(normal_stress_kpa), float(stiffness), engine_version())),
     ):
         digest.update(part.encode())
@@ -162,9 +156,8 @@ def run_direct_shear(
         raise
     for warning in test.state["warnings"]:
         progress.say(f"warning: {warning}")
-    # the box travels with the run, so figures and VTK draw it without the specimen file
-    used = {**config_slice(config, "contact", "engine", "test"), "box": config["specimen"]["box"]}
-    dataset = io.run_dataset(test, specimen_path, used, RECORDED)
+    # the shear slice holds the box: figures and VTK draw it without the specimen file
+    dataset = io.run_dataset(test, specimen_path, stages.shear_slice(config), RECORDED)
     io.write_atomically(dataset, output)
     checkpoint_path.unlink(missing_ok=True)
     tau = dataset["shear_stress"].values

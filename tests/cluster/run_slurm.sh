@@ -326,7 +326,8 @@ faulty=$(new_workdir faulty)
 rc=0
 # --retries 1 (the profile has 2): one retry shows the attempt-scaled resources
 # shellcheck disable=SC2086
-ROCKSHEAR_INJECT_FAILURE="$marker" on_cluster "$faulty" --keep-going --retries 1 $targets \
+# the fault injection is test-only: tests/workflow/fault_injection/sitecustomize.py
+ROCKSHEAR_INJECT_FAILURE="$marker" PYTHONPATH="$repo/tests/workflow/fault_injection${PYTHONPATH:+:$PYTHONPATH}" on_cluster "$faulty" --keep-going --retries 1 $targets \
     >"$tmp/faulty.out" 2>&1 || rc=$?
 [ "$rc" != 0 ] || fail "the run with an injected failure exited 0"
 echo "snakemake exit status $rc (expected non-zero)"

@@ -22,6 +22,15 @@ SIMULATIONS = {"specimen", "calibration_run", "campaign_run"}
 AGGREGATIONS = {"aggregate_campaign", "aggregate_calibration"}
 
 
+# test-only: puts fault_injection/sitecustomize.py in front of every job's interpreter
+FAULT_INJECTION = Path(__file__).resolve().parent / "fault_injection"
+FAULT_INJECTION_PATH = {
+    "PYTHONPATH": os.pathsep.join(
+        filter(None, [str(FAULT_INJECTION), os.environ.get("PYTHONPATH")])
+    )
+}
+
+
 def simulations_and_aggregations(jobs):
     """The expensive part of a plan (analysis, figures and VTK follow from it)."""
     return {rule: n for rule, n in jobs.items() if rule in SIMULATIONS | AGGREGATIONS}
@@ -113,7 +122,7 @@ def test_keep_going_one_failing_run_keeps_the_others(workdir):
         (workdir / f"results/runs/campaign/B/{sigma}kPa/seed1.nc").unlink()
     kept = workdir / "results/runs/campaign/A/50kPa/seed1.nc"
     before = kept.stat().st_mtime
-    env = {**os.environ, "ROCKSHEAR_INJECT_FAILURE": "campaign/B/25kPa"}
+    env = {**os.environ, "ROCKSHEAR_INJECT_FAILURE": "campaign/B/25kPa", **FAULT_INJECTION_PATH}
     result = snakemake(workdir, "--keep-going", env=env, check=False)
     assert result.returncode != 0
     assert not (workdir / "results/runs/campaign/B/25kPa/seed1.nc").exists()

@@ -12,16 +12,14 @@ rule aggregate_campaign:
     threads: 1
     params:
         dims=["gradation", "normal_stress", "replicate"],
+        labels=[labels for labels, _ in stages.campaign_runs(config)],
         code_version=ANALYSIS_VERSION,
-        grid={
-            "max_shear_strain": config["test"]["max_shear_strain"],
-            "interval": config["test"]["output_interval_strain"],
-        },
+        grid=stages.grid_slice(config),
     script:
         "../scripts/aggregate.py"
 
 
-rule aggregate_calibration:
+use rule aggregate_campaign as aggregate_calibration with:
     input:
         runs=calibration_runs(),
     output:
@@ -30,15 +28,8 @@ rule aggregate_calibration:
         "logs/aggregate/calibration.log",
     benchmark:
         "benchmarks/aggregate/calibration.tsv"
-    conda:
-        "../envs/rockshear.yaml"
-    threads: 1
     params:
         dims=["stiffness", "normal_stress", "replicate"],
+        labels=[labels for labels, _ in stages.calibration_runs(config)],
         code_version=ANALYSIS_VERSION,
-        grid={
-            "max_shear_strain": config["test"]["max_shear_strain"],
-            "interval": config["test"]["output_interval_strain"],
-        },
-    script:
-        "../scripts/aggregate.py"
+        grid=stages.grid_slice(config),

@@ -1,25 +1,21 @@
-rule calibration_run:
+# the calibration runs are campaign runs on the calibration gradation, one per swept stiffness
+use rule campaign_run as calibration_run with:
     input:
         specimen=lambda w: specimen_file(config["calibration"]["gradation"], w.seed),
     output:
-        "results/runs/calibration/k{stiffness}/{sigma}kPa/seed{seed}.nc",
+        stages.CALIBRATION_RUN,
     log:
-        "logs/calibration/k{stiffness}/{sigma}kPa/seed{seed}.log",
+        stages.log_path(stages.CALIBRATION_RUN, "calibration"),
     benchmark:
-        "benchmarks/calibration/k{stiffness}/{sigma}kPa/seed{seed}.tsv"
-    conda:
-        "../envs/rockshear.yaml"
-    threads: 1
+        stages.benchmark_path(stages.CALIBRATION_RUN, "calibration")
     resources:
         mem_mb=job_mem_mb("calibration"),
         runtime=job_runtime("calibration"),
     params:
-        config=shear_test_slice(),
+        config=stages.shear_slice(config),
         stiffness=lambda w: float(w.stiffness),
         normal_stress_kpa=lambda w: float(w.sigma),
         engine_version=ENGINE_VERSION,
-    script:
-        "../scripts/shear.py"
 
 
 rule calibrate:

@@ -2,8 +2,9 @@
 import os
 
 from rockshear.pipeline.config import validate as validate_config
-from rockshear.store.provenance import analysis_version, engine_version
 from rockshear.pipeline import resources as job_resources
+from rockshear.pipeline import stages
+from rockshear.store.provenance import analysis_version, engine_version
 
 # fills the schema's defaults (src/rockshear/pipeline/data/config.schema.yaml) and fails with the key
 # path and the allowed values before any job starts
@@ -14,8 +15,10 @@ ENGINE_VERSION = engine_version()
 # the analysis and figure code's version: a change reruns the analysis, figures and VTK
 ANALYSIS_VERSION = analysis_version()
 
-CAMPAIGN_DATASET = "results/datasets/campaign.nc"
-CALIBRATION_DATASET = "results/datasets/calibration.nc"
+# paths, labels and config slices: src/rockshear/pipeline/stages.py (also used by the scripts)
+CAMPAIGN_DATASET = stages.CAMPAIGN_DATASET
+CALIBRATION_DATASET = stages.CALIBRATION_DATASET
+SELECTED_STIFFNESS = stages.SELECTED_STIFFNESS
 
 
 wildcard_constraints:
@@ -25,80 +28,36 @@ wildcard_constraints:
     stiffness="[0-9.e+-]+",
 
 
-def stiffness_label(value):
-    """1e8 -> '1e8', 5e7 -> '5e7', 2.5e8 -> '2.5e8' (readable folder names)."""
-    mantissa, exponent = f"{float(value):e}".split("e")
-    return f"{float(mantissa):g}e{int(exponent)}"
-
-
-def stress_label(value):
-    return f"{float(value):g}"
-
-
-def replicate_seeds():
-    return list(range(1, config["campaign"]["replicates"] + 1))
-
-
 def specimen_file(gradation, seed):
-    return f"results/specimens/{gradation}/seed{seed}.nc"
+    return stages.specimen_path(gradation, seed)
 
 
 def campaign_runs():
-    return expand(
-        "results/runs/campaign/{gradation}/{sigma}kPa/seed{seed}.nc",
-        gradation=config["campaign"]["gradations"],
-        sigma=[stress_label(s) for s in config["test"]["normal_stresses_kpa"]],
-        seed=replicate_seeds(),
-    )
+    return [path for _, path in stages.campaign_runs(config)]
 
 
 def calibration_runs():
-    return expand(
-        "results/runs/calibration/k{stiffness}/{sigma}kPa/seed{seed}.nc",
-        stiffness=[stiffness_label(k) for k in config["calibration"]["stiffnesses"]],
-        sigma=[stress_label(s) for s in config["test"]["normal_stresses_kpa"]],
-        seed=replicate_seeds(),
-    )
+    return [path for _, path in stages.calibration_runs(config)]
 
 
 def all_specimens():
-    gradations = set(config["campaign"]["gradations"]) | {
-        config["calibration"]["gradation"]
-    }
-    return [specimen_file(g, s) for g in sorted(gradations) for s in replicate_seeds()]
+    return stages.all_specimens(config)
 
 
 def campaign_stiffness_input(wildcards):
     """With stiffness 'calibrated' the campaign waits for the calibration's choice."""
     if config["campaign"]["stiffness"] == "calibrated":
-        return "results/calibration/selected.yaml"
+        return SELECTED_STIFFNESS
     return []
 
 
 def campaign_stiffness():
     value = config["campaign"]["stiffness"]
-    return value if value != "calibrated" else "calibrated"
-
-
-def shear_test_slice():
-    """What a shear run depends on (snapshots and output interval included)."""
-    return {
-        "test": config["test"],
-        "contact": config["contact"],
-        "engine": config["engine"],
-        "box": config["specimen"]["box"],
-        "solid_density": config["specimen"]["solid_density"],
-    }
+    return "calibrated" if value == "calibrated" else float(value)
 
 
 def specimen_slice(wildcards):
-    return {
-        "gradation": {wildcards.gradation: config["gradations"][wildcards.gradation]},
-        "specimen": config["specimen"],
-        "templates": config["templates"],
-        "contact": config["contact"],
-        "engine": config["engine"],
-    }
+    return stages.specimen_slice(config, wildcards.gradation)
 
 
 # resources of the simulation jobs from the size of their run (src/rockshear/pipeline/resources.py):
@@ -138,11 +97,7 @@ def lab_inputs(wildcards=None):
 
 
 def analysis_params():
-    return {
-        "analysis": config["analysis"],
-        "box_width": config["specimen"]["box"]["width"],
-        "code_version": ANALYSIS_VERSION,
-    }
+    return {**stages.analysis_slice(config), "code_version": ANALYSIS_VERSION}
 
 
 # figs 8, 13-15 show one run (figures.snapshot_* in the config)
@@ -155,7 +110,7 @@ def snapshot_run():
     stress = figures["snapshot_normal_stress_kpa"] or min(
         config["test"]["normal_stresses_kpa"]
     )
-    return f"results/runs/campaign/{gradation}/{stress_label(stress)}kPa/seed1.nc"
+    return stages.campaign_run_path(gradation, stress, 1)
 
 
 SNAPSHOT_RUN = snapshot_run()
@@ -183,7 +138,4 @@ def figure_files(name, stem, category):
 
 
 def vtk_folders():
-    return [
-        run.replace("results/runs/", "results/vtk/").removesuffix(".nc")
-        for run in campaign_runs()
-    ]
+    return stages.campaign_vtk_folders(config)

@@ -1,13 +1,13 @@
 rule campaign_run:
     input:
-        specimen="results/specimens/{gradation}/seed{seed}.nc",
+        specimen=stages.SPECIMEN,
         selected_stiffness=campaign_stiffness_input,
     output:
-        "results/runs/campaign/{gradation}/{sigma}kPa/seed{seed}.nc",
+        stages.CAMPAIGN_RUN,
     log:
-        "logs/campaign/{gradation}/{sigma}kPa/seed{seed}.log",
+        stages.log_path(stages.CAMPAIGN_RUN, "campaign"),
     benchmark:
-        "benchmarks/campaign/{gradation}/{sigma}kPa/seed{seed}.tsv"
+        stages.benchmark_path(stages.CAMPAIGN_RUN, "campaign")
     conda:
         "../envs/rockshear.yaml"
     threads: 1
@@ -15,7 +15,7 @@ rule campaign_run:
         mem_mb=job_mem_mb("campaign"),
         runtime=job_runtime("campaign"),
     params:
-        config=shear_test_slice(),
+        config=stages.shear_slice(config),
         stiffness=campaign_stiffness(),
         normal_stress_kpa=lambda w: float(w.sigma),
         engine_version=ENGINE_VERSION,

@@ -1,10 +1,10 @@
 rule specimen:
     output:
-        "results/specimens/{gradation}/seed{seed}.nc",
+        stages.SPECIMEN,
     log:
-        "logs/specimen/{gradation}/seed{seed}.log",
+        stages.log_path(stages.SPECIMEN, "specimen"),
     benchmark:
-        "benchmarks/specimen/{gradation}/seed{seed}.tsv"
+        stages.benchmark_path(stages.SPECIMEN, "specimen")
     conda:
         "../envs/rockshear.yaml"
     threads: 1

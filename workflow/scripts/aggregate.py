@@ -1,28 +1,29 @@
-"""Snakemake wrapper: gather run files into a dataset (see rules/aggregate.smk)."""
+"""Gather run files into a dataset (see rules/aggregate.smk).
 
-import re
+The labels of each run come from params (pipeline/stages.py), in the order of the inputs.
+"""
+
 import sys
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+from rockshear.analysis.aggregate import gather, strain_grid
+from rockshear.store.io import write_atomically
 
-from rockshear.analysis.aggregate import gather, strain_grid  # noqa: E402
-from rockshear.store.io import write_atomically  # noqa: E402
 
-sm = snakemake  # noqa: F821
-# the run paths are literal: .../{gradation or k<stiffness>}/{sigma}kPa/seed{seed}.nc
-PATTERN = re.compile(
-    r"/(?:k(?P<stiffness>[^/]+)|(?P<gradation>[^/]+))/(?P<sigma>[^/]+)kPa/seed(?P<seed>\d+)\.nc$"
-)
-runs = []
-for path in sm.input.runs:
-    m = PATTERN.search(path)
-    labels = {"normal_stress": float(m["sigma"]), "replicate": int(m["seed"])}
-    if "stiffness" in sm.params.dims:
-        labels["stiffness"] = float(m["stiffness"])
-    else:
-        labels["gradation"] = m["gradation"]
-    runs.append((labels, path))
-grid = strain_grid(sm.params.grid["max_shear_strain"], sm.params.grid["interval"])
-dataset = gather(runs, sm.params.dims, grid)
-write_atomically(dataset, sm.output[0])
-print(f"gathered {len(runs)} runs into {sm.output[0]}: {dict(dataset.sizes)}", file=sys.stderr)
+def main(runs, labels, dims, grid, output):
+    """``runs``: run files; ``labels``: one {dim: value} per run; ``grid``: stages.grid_slice."""
+    if len(runs) != len(labels):
+        raise ValueError(f"{len(runs)} run files but {len(labels)} labels")
+    dataset = gather(
+        list(zip(labels, runs, strict=True)),
+        dims,
+        strain_grid(grid["max_shear_strain"], grid["interval"]),
+    )
+    write_atomically(dataset, output)
+    print(f"gathered {len(runs)} runs into {output}: {dict(dataset.sizes)}", file=sys.stderr)
+    return dataset
+
+
+if "snakemake" in globals():
+    sm = snakemake  # noqa: F821 (snakemake global)
+    sys.stderr = open(sm.log[0], "w", buffering=1)
+    main(list(sm.input.runs), sm.params.labels, sm.params.dims, sm.params.grid, sm.output[0])

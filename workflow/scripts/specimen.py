@@ -1,22 +1,25 @@
-"""Snakemake wrapper: one specimen from the config slice in params (see rules/specimen.smk)."""
+"""One specimen from the config slice in params (see rules/specimen.smk).
+
+Outside Snakemake: ``rockshear specimen`` does the same from a whole config file.
+"""
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+from rockshear.pipeline.config import validate
+from rockshear.pipeline.stages import config_from_specimen_slice
+from rockshear.runs import make_specimen
 
-from rockshear.pipeline.config import validate  # noqa: E402
-from rockshear.runs import make_specimen  # noqa: E402
 
-sm = snakemake  # noqa: F821
-part = sm.params.config
-config = validate(
-    {
-        "gradations": part["gradation"],
-        "specimen": part["specimen"],
-        "templates": part["templates"],
-        "contact": part["contact"],
-        "engine": part["engine"],
-    },
-    check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
-)
-make_specimen(config, sm.wildcards.gradation, int(sm.wildcards.seed), sm.output[0], sys.stderr)
+def main(part, gradation, seed, output, stream=None):
+    """``part``: the specimen slice (stages.specimen_slice)."""
+    config = validate(
+        config_from_specimen_slice(part),
+        check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
+    )
+    return make_specimen(config, gradation, int(seed), output, stream)
+
+
+if "snakemake" in globals():
+    sm = snakemake  # noqa: F821 (snakemake global)
+    sys.stderr = open(sm.log[0], "w", buffering=1)
+    main(sm.params.config, sm.wildcards.gradation, sm.wildcards.seed, sm.output[0], sys.stderr)

@@ -1,0 +1,211 @@
+"""Each stage's config slice and path templates: the one place that says what a specimen,
+a run, a dataset depends on and where it lives.
+
+A slice holds only what the stage's output depends on (no stress list, no checkpoint
+setting) and is canonical: keys sorted at every level, numbers in one form (``integer`` keys
+of the schema as int, every other number as float), so that ``1e8`` and ``100000000.0``, or
+``{d_max, d_min}`` and ``{d_min, d_max}``, give the same slice and Snakemake reruns nothing.
+The rules (common.smk), the rule scripts, runs.py, resources.py and makespan.py all use it.
+"""
+
+from .config import schema
+
+# --- paths ---------------------------------------------------------------------------------
+SPECIMEN = "results/specimens/{gradation}/seed{seed}.nc"
+CAMPAIGN_RUN = "results/runs/campaign/{gradation}/{sigma}kPa/seed{seed}.nc"
+CALIBRATION_RUN = "results/runs/calibration/k{stiffness}/{sigma}kPa/seed{seed}.nc"
+CAMPAIGN_DATASET = "results/datasets/campaign.nc"
+CALIBRATION_DATASET = "results/datasets/calibration.nc"
+CAMPAIGN_VTK = "results/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}"
+SELECTED_STIFFNESS = "results/calibration/selected.yaml"
+
+
+def log_path(template, stage):
+    """logs/<stage>/... for an output template under results/<folder>/."""
+    return "logs/" + stage + "/" + _tail(template) + ".log"
+
+
+def benchmark_path(template, stage):
+    """benchmarks/<stage>/... (makespan.py reads these back by the same layout)."""
+    return "benchmarks/" + stage + "/" + _tail(template) + ".tsv"
+
+
+def _tail(template):
+    """The wildcard part of a path template: campaign/{gradation}/... -> {gradation}/..."""
+    parts = template.removesuffix(".nc").split("/")
+    first = next(k for k, p in enumerate(parts) if "{" in p)
+    return "/".join(parts[first:])
+
+
+def stiffness_label(value):
+    """1e8 -> '1e8', 5e7 -> '5e7', 2.5e8 -> '2.5e8' (readable folder names)."""
+    mantissa, exponent = f"{float(value):e}".split("e")
+    return f"{float(mantissa):g}e{int(exponent)}"
+
+
+def stress_label(value):
+    return f"{float(value):g}"
+
+
+def replicate_seeds(config):
+    return list(range(1, config["campaign"]["replicates"] + 1))
+
+
+def specimen_path(gradation, seed):
+    return SPECIMEN.format(gradation=gradation, seed=seed)
+
+
+def campaign_run_path(gradation, sigma, seed):
+    return CAMPAIGN_RUN.format(gradation=gradation, sigma=stress_label(sigma), seed=seed)
+
+
+def calibration_run_path(stiffness, sigma, seed):
+    return CALIBRATION_RUN.format(
+        stiffness=stiffness_label(stiffness), sigma=stress_label(sigma), seed=seed
+    )
+
+
+def campaign_runs(config):
+    """[(labels, path)] of the campaign runs; labels as the dataset's coordinates."""
+    return [
+        (
+            {"gradation": g, "normal_stress": float(stress_label(s)), "replicate": seed},
+            campaign_run_path(g, s, seed),
+        )
+        for g in config["campaign"]["gradations"]
+        for s in config["test"]["normal_stresses_kpa"]
+        for seed in replicate_seeds(config)
+    ]
+
+
+def calibration_runs(config):
+    """[(labels, path)] of the calibration runs (stiffness as its folder label reads)."""
+    return [
+        (
+            {
+                "stiffness": float(stiffness_label(k)),
+                "normal_stress": float(stress_label(s)),
+                "replicate": seed,
+            },
+            calibration_run_path(k, s, seed),
+        )
+        for k in config["calibration"]["stiffnesses"]
+        for s in config["test"]["normal_stresses_kpa"]
+        for seed in replicate_seeds(config)
+    ]
+
+
+def campaign_vtk_folders(config):
+    return [
+        CAMPAIGN_VTK.format(gradation=g, sigma=stress_label(s), seed=seed)
+        for g in config["campaign"]["gradations"]
+        for s in config["test"]["normal_stresses_kpa"]
+        for seed in replicate_seeds(config)
+    ]
+
+
+def all_specimens(config):
+    gradations = set(config["campaign"]["gradations"]) | {config["calibration"]["gradation"]}
+    return [specimen_path(g, s) for g in sorted(gradations) for s in replicate_seeds(config)]
+
+
+# --- slices --------------------------------------------------------------------------------
+RUNTIME_TEST_KEYS = ("normal_stresses_kpa", "checkpoint_minutes")
+
+
+def canonical(value, node=None):
+    """Keys sorted recursively; numbers as int where the schema says integer, else float."""
+    node = node or {}
+    if isinstance(value, dict):
+        properties = node.get("properties", {})
+        extra = node.get("additionalProperties")
+        extra = extra if isinstance(extra, dict) else {}
+        return {k: canonical(value[k], properties.get(k, extra)) for k in sorted(value)}
+    if isinstance(value, (list, tuple)):
+        items = node.get("items", {})
+        return [canonical(v, items) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, (int, float)):
+        types = node.get("type", "number")
+        types = types if isinstance(types, list) else [types]
+        if "integer" in types and float(value).is_integer():
+            return int(value)
+        return float(value)
+    return value
+
+
+def _section(config, name):
+    return canonical(config[name], schema()["properties"][name])
+
+
+def specimen_slice(config, gradation):
+    """What a specimen depends on: its gradation, the specimen recipe, the templates, the
+    contact law and the engine settings."""
+    gradations = canonical({gradation: config["gradations"][gradation]}, _gradations_schema())
+    return {
+        "contact": _section(config, "contact"),
+        "engine": _section(config, "engine"),
+        "gradation": gradations,
+        "specimen": _section(config, "specimen"),
+        "templates": _section(config, "templates"),
+    }
+
+
+def _gradations_schema():
+    return schema()["properties"]["gradations"]
+
+
+def shear_slice(config):
+    """What a shear run depends on besides its specimen, stress and stiffness: the test
+    settings (snapshots and output interval included, not the stress list or the checkpoint
+    interval), the contact law, the engine settings, the box and the solid density."""
+    specimen = schema()["properties"]["specimen"]["properties"]
+    test = {k: v for k, v in config["test"].items() if k not in RUNTIME_TEST_KEYS}
+    return {
+        "box": canonical(config["specimen"]["box"], specimen["box"]),
+        "contact": _section(config, "contact"),
+        "engine": _section(config, "engine"),
+        "solid_density": canonical(config["specimen"]["solid_density"], specimen["solid_density"]),
+        "test": canonical(test, schema()["properties"]["test"]),
+    }
+
+
+def config_from_specimen_slice(part):
+    """A config mapping (before validation) rebuilt from a specimen slice."""
+    return {
+        "gradations": part["gradation"],
+        "specimen": part["specimen"],
+        "templates": part["templates"],
+        "contact": part["contact"],
+        "engine": part["engine"],
+    }
+
+
+def config_from_shear_slice(part, checkpoint_minutes=None):
+    """A config mapping (before validation) rebuilt from a shear slice; the checkpoint
+    interval is a runtime setting passed beside it."""
+    test = dict(part["test"])
+    if checkpoint_minutes is not None:
+        test["checkpoint_minutes"] = checkpoint_minutes
+    return {
+        "test": test,
+        "contact": part["contact"],
+        "engine": part["engine"],
+        "specimen": {"box": part["box"], "solid_density": part["solid_density"]},
+    }
+
+
+def grid_slice(config):
+    """What the aggregation's strain grid depends on."""
+    return {
+        "interval": float(config["test"]["output_interval_strain"]),
+        "max_shear_strain": float(config["test"]["max_shear_strain"]),
+    }
+
+
+def analysis_slice(config):
+    return {
+        "analysis": _section(config, "analysis"),
+        "box_width": float(config["specimen"]["box"]["width"]),
+    }
