@@ -20,6 +20,7 @@ include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/vtk.smk"
+include: "workflow/rules/studies.smk"
 
 
 # the run files are listed too, so that a deleted run is made again (Snakemake would

@@ -13,10 +13,12 @@ rule strength:
         ),
     log:
         "logs/analysis/strength.log",
+    benchmark:
+        "benchmarks/analysis/strength.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
-        analysis_params(),
+        options=analysis_params(),
     script:
         "../scripts/strength.py"
 
@@ -34,10 +36,12 @@ rule envelopes:
         bands=f"{TABLES}/envelope_bands.csv",
     log:
         "logs/analysis/envelopes.log",
+    benchmark:
+        "benchmarks/analysis/envelopes.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
-        analysis_params(),
+        options=analysis_params(),
     script:
         "../scripts/envelopes.py"
 
@@ -54,6 +58,8 @@ rule friction_angles:
         ),
     log:
         "logs/analysis/friction_angles.log",
+    benchmark:
+        "benchmarks/analysis/friction_angles.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -73,10 +79,12 @@ rule dilation:
         ),
     log:
         "logs/analysis/dilation.log",
+    benchmark:
+        "benchmarks/analysis/dilation.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
-        analysis_params(),
+        options=analysis_params(),
     script:
         "../scripts/dilation.py"
 
@@ -92,13 +100,15 @@ rule calibration_choice:
             category="Calibration",
             caption="../report/calibration_error.rst",
         ),
-        selected="results/calibration/selected.yaml",
+        selected=SELECTED_STIFFNESS,
     log:
         "logs/analysis/calibration_choice.log",
+    benchmark:
+        "benchmarks/analysis/calibration_choice.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
-        analysis_params(),
+        options=analysis_params(),
         gradation=config["calibration"]["gradation"],
         refine=config["calibration"]["refine"],
     script:
@@ -120,10 +130,12 @@ rule findings:
         ),
     log:
         "logs/analysis/findings.log",
+    benchmark:
+        "benchmarks/analysis/findings.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
-        analysis_params(),
+        options=analysis_params(),
         gradation_order=sorted(
             config["campaign"]["gradations"],
             key=lambda g: config["gradations"][g]["d_min"],
@@ -148,6 +160,8 @@ rule study_tables:
         ),
     log:
         "logs/analysis/study_tables.log",
+    benchmark:
+        "benchmarks/analysis/study_tables.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -160,22 +174,6 @@ rule study_tables:
         code_version=ANALYSIS_VERSION,
     script:
         "../scripts/study_tables.py"
-
-
-ANALYSIS_OUTPUTS = [
-    f"{TABLES}/{name}.csv"
-    for name in (
-        "strength",
-        "envelope_fits",
-        "envelope_bands",
-        "friction_angle_trend",
-        "dilation",
-        "calibration_error",
-        "findings",
-        "table1_gradations",
-        "table2_micro_parameters",
-    )
-] + ["results/calibration/selected.yaml"]
 
 
 rule analysis:

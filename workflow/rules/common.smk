@@ -100,6 +100,37 @@ def analysis_params():
     return {**stages.analysis_slice(config), "code_version": ANALYSIS_VERSION}
 
 
+ANALYSIS_OUTPUTS = [
+    f"{TABLES}/{name}.csv"
+    for name in (
+        "strength",
+        "envelope_fits",
+        "envelope_bands",
+        "friction_angle_trend",
+        "dilation",
+        "calibration_error",
+        "findings",
+        "table1_gradations",
+        "table2_micro_parameters",
+    )
+] + [SELECTED_STIFFNESS]
+
+FIGURE_NAMES = [
+    "fig03_stress_strain",
+    "fig04_envelopes",
+    "fig05_friction_angles",
+    "fig06_vertical_displacement",
+    "fig07_clump_templates",
+    "fig08_specimen_in_box",
+    "fig10_normal_stress",
+    "fig11_stiffness_sweep",
+    "fig12_dem_vs_lab",
+    "fig13_post_shear_layers",
+    "fig14_displacement_vectors",
+    "fig15_force_chains",
+]
+
+
 # figs 8, 13-15 show one run (figures.snapshot_* in the config)
 FIGURES = "results/figures"
 

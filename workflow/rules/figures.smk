@@ -9,6 +9,8 @@ rule fig03_stress_strain:
         **figure_files("fig03", "stress_strain", "Curves"),
     log:
         "logs/figures/fig03.log",
+    benchmark:
+        "benchmarks/figures/fig03.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -27,6 +29,8 @@ rule fig04_envelopes:
         **figure_files("fig04", "envelopes", "Envelopes"),
     log:
         "logs/figures/fig04.log",
+    benchmark:
+        "benchmarks/figures/fig04.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -44,6 +48,8 @@ rule fig05_friction_angles:
         **figure_files("fig05", "friction_angles", "Envelopes"),
     log:
         "logs/figures/fig05.log",
+    benchmark:
+        "benchmarks/figures/fig05.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -60,6 +66,8 @@ rule fig06_vertical_displacement:
         **figure_files("fig06", "vertical_displacement", "Curves"),
     log:
         "logs/figures/fig06.log",
+    benchmark:
+        "benchmarks/figures/fig06.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -75,6 +83,8 @@ rule fig07_clump_templates:
         **figure_files("fig07", "clump_templates", "Particles"),
     log:
         "logs/figures/fig07.log",
+    benchmark:
+        "benchmarks/figures/fig07.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -90,6 +100,8 @@ rule fig08_specimen_in_box:
         **figure_files("fig08", "specimen_in_box", "Particles"),
     log:
         "logs/figures/fig08.log",
+    benchmark:
+        "benchmarks/figures/fig08.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -105,6 +117,8 @@ rule fig10_normal_stress:
         **figure_files("fig10", "normal_stress", "Curves"),
     log:
         "logs/figures/fig10.log",
+    benchmark:
+        "benchmarks/figures/fig10.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -121,6 +135,8 @@ rule fig11_stiffness_sweep:
         **figure_files("fig11", "stiffness_sweep", "Calibration"),
     log:
         "logs/figures/fig11.log",
+    benchmark:
+        "benchmarks/figures/fig11.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -137,6 +153,8 @@ rule fig12_dem_vs_lab:
         **figure_files("fig12", "dem_vs_lab", "Calibration"),
     log:
         "logs/figures/fig12.log",
+    benchmark:
+        "benchmarks/figures/fig12.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -152,6 +170,8 @@ rule fig13_post_shear_layers:
         **figure_files("fig13", "post_shear_layers", "Particles"),
     log:
         "logs/figures/fig13.log",
+    benchmark:
+        "benchmarks/figures/fig13.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -167,6 +187,8 @@ rule fig14_displacement_vectors:
         **figure_files("fig14", "displacement_vectors", "Particles"),
     log:
         "logs/figures/fig14.log",
+    benchmark:
+        "benchmarks/figures/fig14.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
@@ -182,28 +204,14 @@ rule fig15_force_chains:
         **figure_files("fig15", "force_chains", "Particles"),
     log:
         "logs/figures/fig15.log",
+    benchmark:
+        "benchmarks/figures/fig15.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:
         **figure_params("fig15"),
     script:
         "../scripts/figure.py"
-
-
-FIGURE_NAMES = [
-    "fig03_stress_strain",
-    "fig04_envelopes",
-    "fig05_friction_angles",
-    "fig06_vertical_displacement",
-    "fig07_clump_templates",
-    "fig08_specimen_in_box",
-    "fig10_normal_stress",
-    "fig11_stiffness_sweep",
-    "fig12_dem_vs_lab",
-    "fig13_post_shear_layers",
-    "fig14_displacement_vectors",
-    "fig15_force_chains",
-]
 
 
 rule figures:

@@ -4,11 +4,13 @@
 
 rule export_vtk:
     input:
-        "results/runs/campaign/{gradation}/{sigma}kPa/seed{seed}.nc",
+        stages.CAMPAIGN_RUN,
     output:
-        directory("results/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}"),
+        directory(stages.CAMPAIGN_VTK),
     log:
         "logs/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}.log",
+    benchmark:
+        "benchmarks/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}.tsv"
     conda:
         "../envs/rockshear.yaml"
     params:

@@ -13,12 +13,12 @@ from rockshear.store.files import write_text_atomically  # noqa: E402
 from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
-options = sm.params[0]["analysis"]
+options = sm.params.options["analysis"]
 reference = reference_for(
     sm.input.study,
     getattr(sm.input, "curves", None),
-    sm.params[0]["analysis"],
-    sm.params[0]["box_width"],
+    sm.params.options["analysis"],
+    sm.params.options["box_width"],
 )
 with xr.open_dataset(sm.input.dataset) as calibration:
     runs = calibration_table(

@@ -10,8 +10,8 @@ from rockshear.analysis.strength import dilation_table  # noqa: E402
 from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
-options = sm.params[0]["analysis"]
+options = sm.params.options["analysis"]
 with xr.open_dataset(sm.input[0]) as campaign:
-    table = dilation_table(campaign, options["smoothing_records"], sm.params[0]["box_width"])
+    table = dilation_table(campaign, options["smoothing_records"], sm.params.options["box_width"])
 write_table(table, sm.output[0])
 print(table.to_string(), file=sys.stderr)

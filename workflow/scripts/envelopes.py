@@ -11,13 +11,13 @@ from rockshear.analysis.strength import bootstrap_envelope, envelope_fits  # noq
 from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
-options = sm.params[0]["analysis"]
+options = sm.params.options["analysis"]
 strength = pd.read_csv(sm.input.strength)
 reference = reference_for(
     sm.input.study,
     getattr(sm.input, "curves", None),
-    sm.params[0]["analysis"],
-    sm.params[0]["box_width"],
+    sm.params.options["analysis"],
+    sm.params.options["box_width"],
 )
 fits = envelope_fits(strength, reference)
 bands = bootstrap_envelope(strength, options["bootstrap_samples"], options["bootstrap_seed"])

@@ -19,8 +19,8 @@ table = findings(
     reference_for(
         sm.input.study,
         getattr(sm.input, "curves", None),
-        sm.params[0]["analysis"],
-        sm.params[0]["box_width"],
+        sm.params.options["analysis"],
+        sm.params.options["box_width"],
     ),
     sm.params.gradation_order,
 )

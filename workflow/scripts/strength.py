@@ -10,7 +10,7 @@ from rockshear.analysis.strength import strength_table  # noqa: E402
 from rockshear.store.io import write_table  # noqa: E402
 
 sm = snakemake  # noqa: F821
-options = sm.params[0]["analysis"]
+options = sm.params.options["analysis"]
 with xr.open_dataset(sm.input[0]) as campaign:
     table = strength_table(
         campaign, options["smoothing_records"], options["residual_strain_window"]
