@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pytest
+from scenes import add_closed_box
 
 from rockshear.dem import state as S
 from rockshear.dem.clump import scale_clump
@@ -25,7 +26,6 @@ from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import matrix_from_quaternion
 from rockshear.protocol.templates import default_templates
-from scenes import add_closed_box
 
 RHO = 2650.0  # kg/m^3, rock
 RADIUS = 0.01  # m

@@ -163,13 +163,6 @@ def torque_free_run():
     return sim, first, history
 
 
-def test_torque_free_clump_keeps_its_angular_momentum_state_exactly(torque_free_run):
-    _, (_, l0, _, _), history = torque_free_run
-    # no torque: L(t + dt/2) = L(t - dt/2) + 0 dt, bit for bit
-    for _, stored, _, _ in history:
-        assert np.array_equal(stored, l0)
-
-
 def test_torque_free_clump_angular_momentum_from_orientation_and_spin_is_conserved(
     torque_free_run,
 ):

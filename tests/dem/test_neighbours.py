@@ -13,6 +13,7 @@ import math
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scenes import add_closed_box
 
 from rockshear.dem import state as S
 from rockshear.dem.clump import scale_clump
@@ -20,7 +21,6 @@ from rockshear.dem.engine import Simulation
 from rockshear.dem.scene import Scene
 from rockshear.dem.vector import random_rotation
 from rockshear.protocol.templates import default_templates
-from scenes import add_closed_box
 
 RHO = 2650.0
 TEMPLATES = {t.name: t for t in default_templates()}

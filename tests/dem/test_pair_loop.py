@@ -16,6 +16,7 @@ import llvmlite.binding as llvm
 import numpy as np
 import pytest
 from numba import njit
+from scenes import add_closed_box
 
 from rockshear.dem import state as S
 from rockshear.dem.contact import (
@@ -30,7 +31,6 @@ from rockshear.dem.engine import Simulation, SimulationError
 from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.reductions import ordered_sum
 from rockshear.dem.scene import Scene
-from scenes import add_closed_box
 
 RHO = 2650.0
 RADIUS = 0.01

@@ -16,6 +16,7 @@ import llvmlite.binding as llvm
 import numpy as np
 import pytest
 from numba import njit
+from scenes import add_closed_box
 
 from rockshear.dem.clump import ClumpTemplate
 from rockshear.dem.contact import series_stiffness
@@ -24,7 +25,6 @@ from rockshear.dem.integrate import _advance_single_spheres, single_sphere_array
 from rockshear.dem.noalias import NoAliasCompiler
 from rockshear.dem.scene import Scene
 from rockshear.protocol.templates import default_templates
-from scenes import add_closed_box
 
 RHO = 2650.0
 RADIUS = 0.01

@@ -1,7 +1,7 @@
 """Member spheres, contacts and the box placed from a run file alone; the ParaView export and
 the particle figures built on them.
 
-One tiny run (the miniature apparatus of test_protocol) with four snapshots serves all tests.
+The session's tiny run (tests/tiny_campaign.py, four snapshots) serves all tests.
 """
 
 import json
@@ -22,36 +22,17 @@ from matplotlib.figure import Figure
 from rockshear.analysis import geometry
 from rockshear.export.vtk import export_vtk
 from rockshear.figures import particles
-from rockshear.runs import make_specimen, run_direct_shear
-from test_protocol import NORMAL_STRESS_KPA, tiny_config
-
-SNAPSHOT_STRAINS = [0.0, 0.015, 0.02, 0.06]
 
 
 @pytest.fixture(scope="module")
-def specimen_path(tmp_path_factory):
-    path = tmp_path_factory.mktemp("specimen") / "T1.nc"
-    make_specimen(tiny_config(), "T", 1, path)
-    return path
-
-
-@pytest.fixture(scope="module")
-def run_path(specimen_path, tmp_path_factory):
-    path = tmp_path_factory.mktemp("run") / "T1_50kPa.nc"
-    config = tiny_config(snapshot_strains=SNAPSHOT_STRAINS)
-    run_direct_shear(config, specimen_path, NORMAL_STRESS_KPA, 1.0e6, path)
-    return path
-
-
-@pytest.fixture(scope="module")
-def run(run_path):
-    with xr.open_dataset(run_path) as ds:
+def run(tiny_run_file):
+    with xr.open_dataset(tiny_run_file) as ds:
         return ds.load()
 
 
 @pytest.fixture(scope="module")
-def specimen(specimen_path):
-    with xr.open_dataset(specimen_path) as ds:
+def specimen(tiny_specimen_file):
+    with xr.open_dataset(tiny_specimen_file) as ds:
         return ds.load()
 
 
@@ -143,9 +124,9 @@ def test_box_geometry_comes_from_the_run_and_missing_everywhere_is_a_clear_error
 
 
 @pytest.fixture(scope="module")
-def vtk_dir(run_path, tmp_path_factory):
+def vtk_dir(tiny_run_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("vtk")
-    return out, export_vtk(run_path, out)
+    return out, export_vtk(tiny_run_file, out)
 
 
 def _piece(path):
@@ -212,8 +193,18 @@ def test_cli_export_vtk_of_a_missing_run_names_the_file(tmp_path):
 # --- figures --------------------------------------------------------------------------------
 
 
+# a unit in parentheses at the end of an axis label: "(mm)", "(kPa)", "(1)"; not "(eq. 3)"
+UNIT = re.compile(r"\((?:mm|m|kPa|Pa|N|N/m|deg|degrees|%|1|s|m/s|kg|kg/m3|t\.u\.)\)$")
+
+
+def test_the_unit_pattern_takes_units_not_equation_references():
+    assert UNIT.search("z (mm)") and UNIT.search("shear stress (kPa)")
+    assert not UNIT.search("shear stress (eq. 3)")
+    assert not UNIT.search("shear stress (mm) at the peak")
+
+
 def _labelled_with_units(fig):
-    unit = re.compile(r"\(.+\)")
+    unit = UNIT
     for ax in fig.axes:
         labels = [ax.get_xlabel(), ax.get_ylabel()]
         if hasattr(ax, "get_zlabel"):

@@ -10,7 +10,7 @@ import xarray as xr
 from rockshear.analysis import strength as analysis
 from rockshear.analysis.lab import read_study_reference
 from rockshear.figures import curves
-from test_analysis import STRAIN, STUDY, softening_curve
+from synthetic import STRAIN, STUDY, softening_curve
 
 matplotlib.use("Agg")
 UNIT = re.compile(r"\(.+\)")

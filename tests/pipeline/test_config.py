@@ -6,7 +6,7 @@ import pytest
 
 from rockshear.pipeline.config import ConfigError, load_config, read_yaml, validate
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_the_study_config_loads_with_the_studys_values():

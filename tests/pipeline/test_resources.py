@@ -1,26 +1,67 @@
 """Cluster resources follow the size of a run: particle count, steps, measured throughput."""
 
+import math
 from pathlib import Path
 from types import SimpleNamespace
 
 import netCDF4
+import numpy as np
 import pytest
 
+from rockshear.dem.scene import Scene
+from rockshear.dem.timestep import critical_time_step
 from rockshear.pipeline import resources
 from rockshear.pipeline.config import load_config
+from rockshear.protocol.specimen import parent_diameters
+from rockshear.protocol.templates import default_templates
 
-STUDY = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml")
-
-
-@pytest.mark.parametrize("gradation, generated", [("A", 717), ("B", 308), ("C", 157)])
-def test_particle_count_estimate_matches_the_generated_specimens(gradation, generated):
-    # generated: clumps in the full campaign's specimens (results/tables/table1_gradations.csv)
-    assert resources.particle_count(STUDY, gradation) == pytest.approx(generated, rel=0.15)
+STUDY = load_config(Path(__file__).resolve().parents[2] / "config" / "config.yaml")
 
 
-def test_time_step_estimate_matches_the_engine_step_of_gradation_a():
-    # the engine's automatic step for gradation A at kn = 1e8 (rockshear bench): 2.26e-6 s
-    assert resources.time_step(STUDY, "A", 1e8) == pytest.approx(2.26e-6, rel=0.05)
+def _engine_time_step(config, gradation, stiffness):
+    """The engine's automatic step for the smallest parents of a gradation: one clump of each
+    default template at d_min next to a wall, through the engine's own critical step."""
+    d_min = config["gradations"][gradation]["d_min"]
+    scene = Scene((-1, -1, -1), (1, 1, 1))
+    material = dict(normal_stiffness=stiffness, shear_stiffness=stiffness)
+    for k, template in enumerate(default_templates()):
+        scene.add_template(template)
+        volume = math.pi / 6.0 * d_min**3
+        density = config["specimen"]["solid_density"]
+        scene.add_clump(template.name, (0.2 * k - 0.3, 0, 0), volume, density, **material)
+    wall_stiffness = config["contact"]["wall_stiffness_factor"] * stiffness
+    scene.add_wall((0, 0, -0.5), (0, 0, 1), (1, 0, 0), 1, 1, normal_stiffness=wall_stiffness)
+    critical, _ = critical_time_step(*scene.build())
+    return config["engine"]["time_step_safety"] * critical
+
+
+@pytest.mark.parametrize("gradation", ["A", "B", "C"])
+def test_particle_count_estimate_matches_the_specimen_recipe(gradation):
+    """Against the diameters specimen generation draws (its own truncated Gaussian)."""
+    specimen, box = STUDY["specimen"], STUDY["specimen"]["box"]
+    d = STUDY["gradations"][gradation]
+    target_mass = specimen["dry_density"] * box["length"] * box["width"] * box["height"]
+    counts = [
+        len(
+            parent_diameters(
+                d["d_min"],
+                d["d_max"],
+                specimen["distribution"],
+                specimen["diameter_std_fraction"],
+                target_mass,
+                specimen["solid_density"],
+                np.random.default_rng(seed),
+            )
+        )
+        for seed in range(8)
+    ]
+    assert resources.particle_count(STUDY, gradation) == pytest.approx(np.mean(counts), rel=0.03)
+
+
+@pytest.mark.parametrize("gradation", ["A", "B", "C"])
+def test_time_step_estimate_matches_the_engine_critical_step(gradation):
+    expected = _engine_time_step(STUDY, gradation, 1e8)
+    assert resources.time_step(STUDY, gradation, 1e8) == pytest.approx(expected, rel=0.05)
 
 
 def write_run(root, folder, seconds, clumps, steps):

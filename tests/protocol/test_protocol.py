@@ -14,70 +14,30 @@ import pytest
 import xarray as xr
 import yaml
 
-from rockshear.pipeline.config import validate
 from rockshear.protocol.direct_shear import DirectShearTest, Interrupted, scene_from_specimen
-from rockshear.runs import make_specimen, run_direct_shear
+from rockshear.runs import run_direct_shear
 from rockshear.store import io
-
-TINY = {
-    "gradations": {"T": {"d_min": 0.018, "d_max": 0.024}},
-    "specimen": {
-        "box": {"length": 0.10, "width": 0.10, "height": 0.08, "wing_length": 0.012},
-        "deposition_gravity_factor": 8.0,
-    },
-    "contact": {"stiffness": 1.0e6},
-    "test": {
-        "normal_stresses_kpa": [50],
-        "max_shear_strain": 0.06,
-        "snapshot_strains": [0.0, 0.03],
-        "shear_velocity": 0.05,
-        "output_interval_strain": 0.002,
-    },
-    "calibration": {"gradation": "T", "stiffnesses": [1.0e6]},
-    "campaign": {"gradations": ["T"], "stiffness": 1.0e6},
-}
-NORMAL_STRESS_KPA = 50.0
-
-
-def tiny_config(**test_overrides):
-    config = validate(yaml.safe_load(yaml.safe_dump(TINY)))
-    config["test"].update(test_overrides)
-    return config
-
-
-@pytest.fixture(scope="module")
-def specimen_file(tmp_path_factory):
-    path = tmp_path_factory.mktemp("specimen") / "T1.nc"
-    make_specimen(tiny_config(), "T", 1, path)
-    return path
-
-
-@pytest.fixture(scope="module")
-def run_file(specimen_file, tmp_path_factory):
-    path = tmp_path_factory.mktemp("run") / "T1_50kPa.nc"
-    run_direct_shear(tiny_config(), specimen_file, NORMAL_STRESS_KPA, 1.0e6, path)
-    return path
-
+from tiny_campaign import NORMAL_STRESS_KPA, TINY, tiny_config
 
 # --- specimen -------------------------------------------------------------------------------
 
 
-def test_specimen_mass_is_dry_density_times_box_volume_within_half_a_percent(specimen_file):
-    s = io.read_specimen(specimen_file)
+def test_specimen_mass_is_dry_density_times_box_volume_within_half_a_percent(tiny_specimen_file):
+    s = io.read_specimen(tiny_specimen_file)
     target = 1500.0 * 0.10 * 0.10 * 0.08
     assert s.mass.sum() == pytest.approx(target, rel=5e-3)
     assert s.metadata["target_mass"] == pytest.approx(target)
 
 
-def test_specimen_bulk_density_is_within_3_percent_of_1500(specimen_file):
-    m = io.read_specimen(specimen_file).metadata
+def test_specimen_bulk_density_is_within_3_percent_of_1500(tiny_specimen_file):
+    m = io.read_specimen(tiny_specimen_file).metadata
     assert m["bulk_density"] == pytest.approx(1500.0, rel=0.03)
     # porosity from the same volume: n = 1 - rho_bulk / rho_solid
     assert m["porosity"] == pytest.approx(1.0 - m["bulk_density"] / 2650.0, rel=1e-2)
 
 
-def test_specimen_metadata_records_friction_seed_templates_and_size_warning(specimen_file):
-    m = io.read_specimen(specimen_file).metadata
+def test_specimen_metadata_records_friction_seed_templates_and_size_warning(tiny_specimen_file):
+    m = io.read_specimen(tiny_specimen_file).metadata
     assert m["seed"] == 1 and m["gradation"] == "T"
     assert m["friction_lowered_during_deposition"] == 1 and m["deposition_friction"] == 0.0
     counts = [m[f"template_count_{n}"] for n in ("elongated", "flat", "angular", "bent")]
@@ -86,8 +46,8 @@ def test_specimen_metadata_records_friction_seed_templates_and_size_warning(spec
     assert m["coordination_number"] > 3.0  # a packing in contact, not a loose heap
 
 
-def test_specimen_clumps_do_not_overlap_beyond_contact_tolerance(specimen_file):
-    s = io.read_specimen(specimen_file)
+def test_specimen_clumps_do_not_overlap_beyond_contact_tolerance(tiny_specimen_file):
+    s = io.read_specimen(tiny_specimen_file)
     scene, _, _ = scene_from_specimen(s, tiny_config(), 1.0e6, wall_height=0.2)
     _, spheres, _ = scene.build()
     from rockshear.dem.engine import Simulation
@@ -102,8 +62,8 @@ def test_specimen_clumps_do_not_overlap_beyond_contact_tolerance(specimen_file):
     assert spheres.radius.shape == r.shape
 
 
-def test_specimen_file_rebuilds_the_same_clumps(specimen_file):
-    s = io.read_specimen(specimen_file)
+def test_specimen_file_rebuilds_the_same_clumps(tiny_specimen_file):
+    s = io.read_specimen(tiny_specimen_file)
     scene, _, _ = scene_from_specimen(s, tiny_config(), 1.0e6, wall_height=0.2)
     bodies, _, _ = scene.build()
     np.testing.assert_allclose(bodies.mass, s.mass, rtol=1e-12)
@@ -113,23 +73,23 @@ def test_specimen_file_rebuilds_the_same_clumps(specimen_file):
 # --- direct shear ---------------------------------------------------------------------------
 
 
-def test_servo_holds_the_normal_stress_during_shearing(run_file):
-    ds = xr.open_dataset(run_file)
+def test_servo_holds_the_normal_stress_during_shearing(tiny_run_file):
+    ds = xr.open_dataset(tiny_run_file)
     sigma = ds["normal_stress"].values[1:]  # after the first record at the start of shearing
     target = NORMAL_STRESS_KPA * 1e3
     assert abs(sigma.mean() - target) < 0.02 * target
     assert sigma.std() < 0.10 * target
 
 
-def test_energy_balance_of_the_shear_run_closes_within_1_percent(run_file):
-    ds = xr.open_dataset(run_file)
+def test_energy_balance_of_the_shear_run_closes_within_1_percent(tiny_run_file):
+    ds = xr.open_dataset(tiny_run_file)
     assert np.abs(ds["energy_balance_error"].values).max() < 0.01
     assert ds["boundary_work"].values[-1] > 0.0  # the box does work on the specimen
     assert ds["friction_dissipation"].values[-1] > 0.0
 
 
-def test_run_file_has_cf_units_long_names_and_provenance(run_file):
-    ds = xr.open_dataset(run_file)
+def test_run_file_has_cf_units_long_names_and_provenance(tiny_run_file):
+    ds = xr.open_dataset(tiny_run_file)
     for name in ("shear_strain", "shear_stress", "normal_stress", "vertical_displacement"):
         assert ds[name].dims == ("record",)
     for name, var in ds.data_vars.items():
@@ -141,9 +101,9 @@ def test_run_file_has_cf_units_long_names_and_provenance(run_file):
     assert ds["shear_strain"].values[-1] == pytest.approx(0.06, abs=0.002)
 
 
-def test_snapshots_hold_poses_displacements_and_contact_forces(run_file):
-    ds = xr.open_dataset(run_file)
-    np.testing.assert_allclose(ds["snapshot_strain"].values, [0.0, 0.03])
+def test_snapshots_hold_poses_displacements_and_contact_forces(tiny_run_file):
+    ds = xr.open_dataset(tiny_run_file)
+    np.testing.assert_allclose(ds["snapshot_strain"].values, [0.0, 0.015, 0.02, 0.06])
     assert ds["snapshot_contact_count"].values.sum() == ds.sizes["contact"]
     assert np.all(ds["contact_normal_force"].values > 0.0)
     np.testing.assert_allclose(np.linalg.norm(ds["contact_normal"].values, axis=1), 1.0)
@@ -152,10 +112,10 @@ def test_snapshots_hold_poses_displacements_and_contact_forces(run_file):
     assert set(np.unique(ds["layer"].values)) == set(range(6))  # six bands, all populated
 
 
-def test_shear_stress_and_strain_follow_eqs_3_and_4_from_wall_forces(specimen_file):
+def test_shear_stress_and_strain_follow_eqs_3_and_4_from_wall_forces(tiny_specimen_file):
     """Check the recorded measures against the wall forces and positions by hand."""
     config = tiny_config()
-    test = DirectShearTest(io.read_specimen(specimen_file), config, 50e3, 1.0e6)
+    test = DirectShearTest(io.read_specimen(tiny_specimen_file), config, 50e3, 1.0e6)
 
     class Quiet:
         def update(self, *args):
@@ -178,17 +138,23 @@ def test_shear_stress_and_strain_follow_eqs_3_and_4_from_wall_forces(specimen_fi
     assert test.shear_displacement / B == pytest.approx(delta / B)  # eq. 4
 
 
-def test_resumed_run_equals_an_uninterrupted_run(specimen_file, run_file, tmp_path):
+@pytest.mark.slow  # 80 checkpoints written and a second run
+def test_resumed_run_equals_an_uninterrupted_run(tiny_specimen_file, tiny_run_file, tmp_path):
     config = tiny_config(checkpoint_minutes=1e-9)  # a checkpoint at every servo interval
     output = tmp_path / "resumed.nc"
     with pytest.raises(Interrupted):
         run_direct_shear(
-            config, specimen_file, NORMAL_STRESS_KPA, 1.0e6, output, interrupt_after_checkpoints=40
+            config,
+            tiny_specimen_file,
+            NORMAL_STRESS_KPA,
+            1.0e6,
+            output,
+            interrupt_after_checkpoints=40,
         )
     assert not output.exists()  # an interrupted run leaves no result behind
     assert output.with_name(output.name + ".checkpoint.npz").exists()
-    run_direct_shear(config, specimen_file, NORMAL_STRESS_KPA, 1.0e6, output, resume=True)
-    a, b = xr.open_dataset(run_file), xr.open_dataset(output)
+    run_direct_shear(config, tiny_specimen_file, NORMAL_STRESS_KPA, 1.0e6, output, resume=True)
+    a, b = xr.open_dataset(tiny_run_file), xr.open_dataset(output)
     for name in a.data_vars:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
     assert a.attrs["steps"] == b.attrs["steps"]
@@ -220,9 +186,9 @@ def test_unknown_gradation_is_refused_naming_the_option(config_file, tmp_path):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
-def test_negative_normal_stress_is_refused_naming_the_option(specimen_file, tmp_path):
+def test_negative_normal_stress_is_refused_naming_the_option(tiny_specimen_file, tmp_path):
     out = _cli(
-        "shear", str(specimen_file), "--normal-stress-kpa", "-5", "-o", str(tmp_path / "r.nc")
+        "shear", str(tiny_specimen_file), "--normal-stress-kpa", "-5", "-o", str(tmp_path / "r.nc")
     )
     assert out.returncode != 0 and "--normal-stress-kpa" in out.stderr
 
