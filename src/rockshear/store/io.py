@@ -17,6 +17,7 @@ from .specimen import Specimen
 
 XYZ = ("x", "y", "z")
 QUATERNION = ("w", "x", "y", "z")
+RECORD_COORDINATES = ("time", "shear_strain")
 
 
 def variable(dims, data, units, long_name, **attrs):
@@ -36,8 +37,19 @@ def _attributes(metadata):
     return out
 
 
+def compression(dataset, level=4):
+    """zlib encoding for every numeric variable and coordinate (strings stay uncompressed:
+    netCDF4 cannot deflate variable-length strings)."""
+    return {
+        name: {"zlib": True, "complevel": level}
+        for name, var in dataset.variables.items()
+        if var.dtype.kind in "biuf" and var.ndim > 0
+    }
+
+
 def write_atomically(dataset, path):
-    write_atomically_with(dataset.to_netcdf, path)
+    """A Dataset to netCDF, zlib-compressed, written atomically."""
+    write_atomically_with(lambda tmp: dataset.to_netcdf(tmp, encoding=compression(dataset)), path)
 
 
 def write_table(frame, path):
@@ -236,4 +248,7 @@ def run_dataset(test, specimen_path, config_slice, recorded):
         **_attributes(specimen_attrs),
         **provenance(),
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    # time and shear strain label the records, so that run.sel(shear_strain=0.05,
+    # method="nearest") works once an index is set (rockshear.open_run sets it)
+    record_coords = [name for name in RECORD_COORDINATES if name in data]
+    return xr.Dataset(data, coords=coords, attrs=attrs).set_coords(record_coords)
