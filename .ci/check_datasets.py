@@ -18,4 +18,6 @@ for name, dims in expected.items():
     assert ds["measured_normal_stress"].dims == dims, name
     for var in ds.data_vars.values():
         assert "long_name" in var.attrs
+    for key in ("Conventions", "title", "git_commit", "engine_version", "config"):
+        assert key in ds.attrs, (name, key)
     print(name, dict(ds.sizes))

@@ -5,11 +5,13 @@ stress and the strain at it, porosities, inertial number, servo statistics...) k
 variables. Snapshots stay in the run files; ``run_file`` says where each run is.
 """
 
+import json
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from .. import __version__
 from .strength import peak_strength
 
 # run-file name -> dataset name (the measured normal stress must not clash with the
@@ -78,6 +80,7 @@ def gather(runs, dims, grid):
     scalars = {name: np.full(shape, np.nan) for name in SCALARS}
     files = np.full(shape, "", dtype=object)
     units, long_names = {}, {}
+    run_attrs = []
     for labels, path in runs:
         index = tuple(coords[d].index(labels[d]) for d in dims)
         with xr.open_dataset(path) as ds:
@@ -88,6 +91,7 @@ def gather(runs, dims, grid):
                 long_names[name] = ds[source].attrs["long_name"]
             for name, value in run_scalars(ds).items():
                 scalars[name][index] = value
+            run_attrs.append(dict(ds.attrs))
         files[index] = str(Path(path))
     all_dims = (*dims, "shear_strain")
     data = {
@@ -104,7 +108,34 @@ def gather(runs, dims, grid):
     for d, (unit, name) in _COORDINATE_ATTRS.items():
         if d in ds.coords:
             ds[d].attrs.update(units=unit, long_name=name)
+    ds.attrs.update(dataset_attributes(run_attrs, dims))
     return ds
+
+
+def _distinct(values):
+    """One value, or the distinct values joined by '; ' (runs made by different code)."""
+    values = sorted({str(v) for v in values})
+    return values[0] if len(values) == 1 else "; ".join(values)
+
+
+def dataset_attributes(run_attrs, dims):
+    """Global attributes of a gathered dataset: CF conventions, a title and the provenance
+    of its runs (git commit, engine version, config; for a calibration, its gradation)."""
+    kind = "calibration" if "stiffness" in dims else "campaign"
+    attrs = {
+        "Conventions": "CF-1.8",
+        "title": f"rockshear {kind}: direct shear tests on a common shear-strain grid",
+        "history": f"gathered from {len(run_attrs)} run files by rockshear {__version__}",
+    }
+    for key in ("rockshear_version", "git_commit", "engine_version"):
+        attrs[key] = _distinct(a.get(key, "unknown") for a in run_attrs)
+    configs = sorted({a.get("config", "{}") for a in run_attrs})
+    attrs["config"] = (
+        configs[0] if len(configs) == 1 else json.dumps([json.loads(c) for c in configs])
+    )
+    if kind == "calibration":
+        attrs["gradation"] = _distinct(a.get("specimen_gradation", "unknown") for a in run_attrs)
+    return attrs
 
 
 _COORDINATE_ATTRS = {
