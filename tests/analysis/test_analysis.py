@@ -318,3 +318,17 @@ def test_the_shipped_example_curves_follow_the_documented_format():
     frame = read_lab_curves(ROOT / "resources/lab/example_curves.csv")
     assert set(frame["normal_stress_kpa"]) == {50.0, 200.0}
     assert frame.groupby("normal_stress_kpa")["shear_strain"].is_monotonic_increasing.all()
+
+
+def test_envelope_standard_errors_and_bootstrap_interval_cover_the_true_parameters():
+    strength = strength_of({"A": 5.0}, {"A": 0.75}, noise=0.03, replicates=4)
+    fit = analysis.envelope_fits(strength, read_study_reference(STUDY), 400).iloc[0]
+    assert 0 < fit["a_se"] < 1.0 and 0 < fit["b_se"] < 0.05
+    assert abs(fit["b"] - 0.75) < 3 * fit["b_se"]
+    assert fit["a_low"] <= 5.0 <= fit["a_high"] and fit["b_low"] <= 0.75 <= fit["b_high"]
+    single = strength_of({"A": 5.0}, {"A": 0.75}, noise=0.03, replicates=1)
+    no_replicates = analysis.envelope_fits(single, read_study_reference(STUDY), 50).iloc[0]
+    assert np.isfinite(no_replicates["a_se"]) and np.isnan(no_replicates["a_low"])
+    exact = analysis.fit_power_law([50.0, 100.0], [100.0, 150.0])  # two points: no spread
+    assert np.isnan(exact["a_se"]) and exact["normal_stresses"] == 2
+

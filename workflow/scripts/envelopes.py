@@ -19,7 +19,7 @@ reference = reference_for(
     sm.params.options["analysis"],
     sm.params.options["box_width"],
 )
-fits = envelope_fits(strength, reference)
+fits = envelope_fits(strength, reference, options["bootstrap_samples"], options["bootstrap_seed"])
 bands = bootstrap_envelope(strength, options["bootstrap_samples"], options["bootstrap_seed"])
 write_table(fits, sm.output.fits)
 write_table(bands, sm.output.bands)

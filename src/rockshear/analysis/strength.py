@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 import pandas as pd
 import xarray as xr
+from scipy import stats
 from scipy.optimize import OptimizeWarning, curve_fit
 
 # --- curves ------------------------------------------------------------------------------------
@@ -125,22 +126,86 @@ def power_law(normal_stress, a, b):
 
 
 def fit_power_law(normal_stress_kpa, strength_kpa):
-    """tau_f = a sigma_n^b by nonlinear least squares in stress units (kPa), with R^2."""
+    """tau_f = a sigma_n^b by nonlinear least squares in stress units (kPa), with R^2.
+
+    ``a_se``, ``b_se``: standard errors, the square roots of the diagonal of the parameter
+    covariance (residual variance over n - 2 degrees of freedom); NaN for fewer than 3
+    points, where the fit is exact and says nothing of its uncertainty. ``normal_stresses``:
+    how many distinct stresses the fit went through.
+    """
     sn = np.asarray(normal_stress_kpa, dtype=float)
     tau = np.asarray(strength_kpa, dtype=float)
     keep = np.isfinite(sn) & np.isfinite(tau) & (tau > 0)
     sn, tau = sn[keep], tau[keep]
-    if len(np.unique(sn)) < 2:
-        return {"a": np.nan, "b": np.nan, "r_squared": np.nan, "points": int(len(sn))}
+    stresses = int(len(np.unique(sn)))
+    if stresses < 2:
+        return {
+            "a": np.nan,
+            "b": np.nan,
+            "a_se": np.nan,
+            "b_se": np.nan,
+            "r_squared": np.nan,
+            "points": int(len(sn)),
+            "normal_stresses": stresses,
+        }
     # a straight line in log-log space is the starting guess
     b0, log_a0 = np.polyfit(np.log(sn), np.log(tau), 1)
-    with warnings.catch_warnings():  # an exact fit (two stresses) has no covariance: unused
+    with warnings.catch_warnings():  # an exact fit (two points) has no covariance
         warnings.simplefilter("ignore", OptimizeWarning)
-        (a, b), _ = curve_fit(power_law, sn, tau, p0=(np.exp(log_a0), b0), maxfev=10000)
+        (a, b), covariance = curve_fit(power_law, sn, tau, p0=(np.exp(log_a0), b0), maxfev=10000)
+    a_se, b_se = np.sqrt(np.diag(covariance)) if len(sn) > 2 else (np.nan, np.nan)
     residual = tau - power_law(sn, a, b)
     total = np.sum((tau - tau.mean()) ** 2)
     r_squared = 1.0 - np.sum(residual**2) / total if total > 0 else np.nan
-    return {"a": float(a), "b": float(b), "r_squared": float(r_squared), "points": int(len(sn))}
+    return {
+        "a": float(a),
+        "b": float(b),
+        "a_se": float(a_se),
+        "b_se": float(b_se),
+        "r_squared": float(r_squared),
+        "points": int(len(sn)),
+        "normal_stresses": stresses,
+    }
+
+
+BOOTSTRAP_COLUMNS = ("a_low", "a_high", "b_low", "b_high")
+
+
+def bootstrap_parameters(normal_stress_kpa, strength_kpa, samples=1000, seed=0, level=0.95):
+    """Percentile bootstrap intervals of a and b, resampling the replicates at each stress.
+
+    scipy.stats.bootstrap resamples each stress's replicates independently (a stratified
+    bootstrap, so every resample keeps every stress); stresses with a single run stay fixed.
+    NaN when no stress has two replicates or fewer than two stresses exist.
+    """
+    frame = pd.DataFrame({"sn": normal_stress_kpa, "tau": strength_kpa}).dropna()
+    groups = {sn: part["tau"].to_numpy() for sn, part in frame.groupby("sn")}
+    varied = [sn for sn, g in groups.items() if len(g) > 1]
+    if not varied or len(groups) < 2:
+        return dict.fromkeys(BOOTSTRAP_COLUMNS, np.nan)
+    fixed = [sn for sn in groups if sn not in varied]
+    fixed_sn = np.array(fixed, dtype=float)
+    fixed_tau = np.array([groups[sn][0] for sn in fixed], dtype=float)
+
+    def parameters(*resampled):
+        sn = np.concatenate(
+            [fixed_sn, *(np.full(len(g), s) for g, s in zip(resampled, varied, strict=True))]
+        )
+        tau = np.concatenate([fixed_tau, *resampled])
+        fit = fit_power_law(sn, tau)
+        return np.array([fit["a"], fit["b"]])
+
+    result = stats.bootstrap(
+        [groups[sn] for sn in varied],
+        parameters,
+        vectorized=False,
+        n_resamples=samples,
+        confidence_level=level,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
+    low, high = result.confidence_interval
+    return {"a_low": low[0], "a_high": high[0], "b_low": low[1], "b_high": high[1]}
 
 
 def _run_table(columns):
@@ -171,12 +236,19 @@ def apparent_friction_angle(strength_kpa, normal_stress_kpa):
     return np.degrees(np.arctan(np.asarray(strength_kpa) / np.asarray(normal_stress_kpa)))
 
 
-def envelope_fits(strength, reference):
-    """DEM fits per gradation next to the laboratory's (eq. 1 or the user's curves)."""
+def envelope_fits(strength, reference, bootstrap_samples=1000, seed=0, level=0.95):
+    """DEM fits per gradation next to the laboratory's (eq. 1 or the user's curves).
+
+    DEM rows carry standard errors (``a_se``, ``b_se``) and, where replicates exist,
+    bootstrap intervals at ``level`` (``a_low``... see bootstrap_parameters).
+    """
     rows = []
     for gradation, runs in strength.groupby("gradation"):
         fit = fit_power_law(runs["normal_stress_kpa"], runs["peak_kpa"])
-        rows.append({"gradation": gradation, "source": "DEM", **fit})
+        interval = bootstrap_parameters(
+            runs["normal_stress_kpa"], runs["peak_kpa"], bootstrap_samples, seed, level
+        )
+        rows.append({"gradation": gradation, "source": "DEM", **fit, **interval})
     for _, lab in reference.envelopes.iterrows():
         rows.append(
             {
