@@ -6,7 +6,9 @@ gradations:
   B: {d_min: 0.022, d_max: 0.028}
 specimen:
   box: {length: 0.10, width: 0.10, height: 0.08, wing_length: 0.012}
-  deposition_gravity_factor: 8.0
+  # a box 4 diameters wide is loose along its walls: frictionless clumps jam near porosity
+  # 0.445 there, so the smoke test targets 0.453 instead of the study's 0.434
+  dry_density: 1450.0
 contact:
   stiffness: 1.0e+6
 test:

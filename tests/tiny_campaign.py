@@ -9,7 +9,9 @@ TINY = {
     "gradations": {"T": {"d_min": 0.018, "d_max": 0.024}},
     "specimen": {
         "box": {"length": 0.10, "width": 0.10, "height": 0.08, "wing_length": 0.012},
-        "deposition_gravity_factor": 8.0,
+        # a box 4 diameters wide is loose along its walls: frictionless clumps jam near
+        # porosity 0.445 there, so the miniature targets 0.453 instead of the study's 0.434
+        "dry_density": 1450.0,
     },
     "contact": {"stiffness": 1.0e6},
     "test": {

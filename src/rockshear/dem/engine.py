@@ -353,6 +353,20 @@ class Simulation:
         self.spheres.friction[:] = friction
         self.counters[S.NEED_REBUILD] = 1  # pairs hold their combined friction (neighbours)
 
+    def scale_bodies(self, factor):
+        """Scale every body about its centroid by the length factor ``factor`` at constant
+        density (radius expansion): member radii and offsets x f, mass x f^3, principal inertia
+        x f^5. Velocities and spins are kept (the angular momentum scales with the inertia);
+        contact overlaps change with the radii at the next step."""
+        if not factor > 0.0:
+            raise ValueError(f"factor must be positive, got {factor}")
+        self.spheres.radius[:] *= factor
+        self.spheres.offset[:] *= factor
+        self.bodies.mass[:] *= factor**3
+        self.bodies.principal_inertia[:] *= factor**5
+        self.bodies.angular_momentum[:] *= factor**5
+        self.counters[S.NEED_REBUILD] = 1  # contacts within the grown radii must be listed
+
     def set_gravity(self, gravity):
         """Change gravity; the energy budget restarts (gravity work is m g . displacement)."""
         self.params.gravity[:] = gravity

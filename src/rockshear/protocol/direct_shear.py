@@ -128,6 +128,10 @@ class DirectShearTest:
         self.top = self.walls["top_plate"]
         self.upper = [self.walls[n] for n in UPPER_BOX]
         self.moving = [self.walls[n] for n in MOVING_WITH_UPPER_BOX]
+        # the specimen's stress history against the test stress: above 1 it was loaded beyond
+        # sigma_n while prepared (overconsolidated: less contraction, more dilation)
+        history = float(specimen.metadata.get("max_preparation_stress", float("nan")))
+        self.overconsolidation_ratio = history / self.normal_stress
         d_mean = float(np.mean(specimen.parent_diameter))
         rho_s = float(config["specimen"]["solid_density"])
         self.inertial_number = (
@@ -144,7 +148,16 @@ class DirectShearTest:
             "next_snapshot": 0,
             "consolidation": {},
             "warnings": [],
+            # servo error (relative) over every servo interval of shearing: n, sum, sum of squares
+            "servo_error_sums": [0, 0.0, 0.0],
         }
+        if not self.overconsolidation_ratio <= 1.0:
+            self.state["warnings"].append(
+                f"overconsolidation ratio {self.overconsolidation_ratio:.3g} > 1: the specimen was"
+                f" loaded to {history / 1e3:.4g} kPa while prepared, above the test stress"
+                if math.isfinite(history)
+                else "the specimen file records no max_preparation_stress: stress history unknown"
+            )
         self.records = []
         self.snapshots = []
         self.layer = np.zeros(len(specimen.mass), np.int64)

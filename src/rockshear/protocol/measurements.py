@@ -56,3 +56,18 @@ def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity):
         return -max_velocity
     velocity = gain * area * stress_error / (stiffness * interval)
     return max(-max_velocity, min(max_velocity, velocity))
+
+
+def mechanical_coordination_number(sim):
+    """Coordination number without rattlers: bodies with fewer than 2 particle contacts are
+    removed, repeatedly (a body they held may drop below 2 in turn); 2 N_c / N over the rest
+    (Thornton's mechanical coordination number), 0 when no body remains."""
+    pairs = touching_body_pairs(sim)
+    n = sim.bodies.mass.shape[0]
+    while pairs.size:
+        degree = np.bincount(pairs.ravel(), minlength=n)
+        keep = (degree[pairs[:, 0]] >= 2) & (degree[pairs[:, 1]] >= 2)
+        if keep.all():
+            return 2.0 * len(pairs) / np.count_nonzero(degree)
+        pairs = pairs[keep]
+    return 0.0

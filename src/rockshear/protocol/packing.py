@@ -74,3 +74,47 @@ def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0
         placed_radii = np.concatenate([placed_radii, radii])
         names.append(template.name)
     return names, float((placed_centres[:, 2] + placed_radii).max())
+
+
+def place_clumps_in_box(
+    scene, box, diameters, templates, rng, density, scale, gap=0.0005, **material
+):
+    """Add one clump per parent diameter at ``scale`` x its size, at uniformly random positions
+    inside the box below its height (random sequential insertion, no overlap); returns the
+    template name of each clump. Radius expansion then grows them by 1 / ``scale``.
+
+    Raises ValueError if a clump finds no room (``scale`` too large for the box).
+    """
+    properties = {t.name: union_mass_properties(t.centres, t.radii) for t in templates}
+    placed_centres = np.empty((0, 3))
+    placed_radii = np.empty(0)
+    names = []
+    for d in diameters:
+        template = templates[rng.integers(len(templates))]
+        rotation = random_rotation(rng)
+        volume = np.pi / 6.0 * (scale * d) ** 3
+        offsets, radii = _clump_in_world(template, properties[template.name], volume, rotation)
+        low = (offsets - radii[:, None]).min(axis=0) - gap
+        high = (offsets + radii[:, None]).max(axis=0) + gap
+        for _ in range(100_000):
+            centre = rng.uniform(-low, np.array([box.length, box.width, box.height]) - high)
+            members = centre + offsets
+            if placed_radii.size == 0:
+                break
+            clearance = (
+                np.linalg.norm(members[:, None, :] - placed_centres[None, :, :], axis=2)
+                - radii[:, None]
+                - placed_radii[None, :]
+            )
+            if clearance.min() >= gap:
+                break
+        else:
+            raise ValueError(
+                f"packing: no room for clump {len(names)} at {scale:g} x its size in the box; "
+                "lower specimen.initial_scale"
+            )
+        scene.add_clump(template.name, centre, volume, density, rotation, **material)
+        placed_centres = np.vstack([placed_centres, members])
+        placed_radii = np.concatenate([placed_radii, radii])
+        names.append(template.name)
+    return names

@@ -1,19 +1,24 @@
-"""Specimen generation: from a gradation to a dense clump packing in the shear box.
+"""Specimen generation: from a gradation to a clump packing at the dry density in the shear
+box, with a bounded stress history.
 
 1. Parent diameters: truncated Gaussian (or uniform) within [d_min, d_max], drawn until the
    solid mass reaches dry_density x box volume (the count closest to the target is kept).
 2. Each parent becomes a clump of a random template and orientation, volume and mass equal
-   to the parent's, placed without overlap in a column above the box floor.
-3. Deposition: the column falls with the friction lowered (``deposition_friction``) under
-   ``deposition_gravity_factor`` x g, free flight not damped, until the surface sinks by
-   less than ``settle_creep`` x d_min per 0.05 s (a frictionless deposit creeps for a long
-   time without gaining density that the plate would not give it anyway).
-4. Compaction: a stress-controlled top plate presses the deposit (still frictionless) down
-   to the box height (the target density), pushing harder while it advances slowly, then
-   backs off to ``holding_stress_kpa``; if the deposit is already lower, nothing is pressed and the
-   higher density is recorded.
-5. Friction is raised to the particle value and the specimen settles under the plate, which
-   is then held in place.
+   to the parent's.
+3. ``specimen.method`` brings them to the target porosity at the box height:
+   - ``radius_expansion`` (the study's way, PFC's): clumps placed at ``initial_scale`` x size
+     at random in the closed box, grown to their size at ``growth_friction`` without gravity;
+   - ``friction_reduction`` (YADE's triaxial tutorial, with growth as the compaction): the
+     same growth starting at the particle friction, lowered by ``friction_reduction_factor``
+     whenever the packing jams before the clumps reach their size;
+   - ``deposit``: a column deposited under ``deposition_gravity_factor`` x g at
+     ``deposition_friction`` to rest, then pressed by the plate down to the box height.
+4. Friction is set to the particle value on every contact and the specimen settles under
+   gravity and the plate at ``holding_stress_kpa``.
+
+No wall or plate stress exceeds ``preparation_stress_kpa`` on the way (growth and plate are
+servo-controlled at half of it); the largest is recorded as ``max_preparation_stress`` (Pa),
+with the porosity reached and its miss of the target.
 """
 
 import numpy as np
@@ -24,11 +29,12 @@ from ..dem.vector import matrix_from_quaternion, quaternion_from_matrix
 from ..store.specimen import Specimen
 from .measurements import (
     coordination_number,
+    mechanical_coordination_number,
     servo_velocity,
     specimen_surface,
     unbalanced_force_ratio,
 )
-from .packing import place_clumps_in_column
+from .packing import place_clumps_in_box, place_clumps_in_column
 from .shear_box import ShearBox
 from .templates import default_templates, templates_from_mapping
 
@@ -60,78 +66,258 @@ def available_templates(config):
     return templates
 
 
-def _deposit(sim, creep, max_time, window=0.05):
-    """Run until the surface sinks by less than ``creep`` (m) in ``window`` s of time."""
+SPECIMEN_WALLS = (
+    "bottom",
+    "lower_front",
+    "lower_back",
+    "lower_left",
+    "lower_right",
+    "upper_front",
+    "upper_back",
+    "upper_left",
+    "upper_right",
+    "top_plate",
+)
+METHODS = ("radius_expansion", "friction_reduction", "deposit")
+GROWTH_SPEED = 0.01  # m/s, the fastest a clump surface moves while growing
+
+
+class StressHistory:
+    """The normal stress on every wall of the specimen, sampled through the preparation.
+
+    A wall's stress is its compressive normal force -F.n over the part of it the specimen can
+    load: the plate and the bottom L x B, a side wall its length times the height of specimen
+    it faces (lower walls the lower half, upper walls up to the plate). The largest sample is
+    the specimen's stress history (``max_preparation_stress``, Pa): a specimen loaded beyond
+    the test stress and unloaded is overconsolidated."""
+
+    def __init__(self, sim, walls, box):
+        self.sim, self.box = sim, box
+        self.ids = np.array([walls[n] for n in SPECIMEN_WALLS])
+        self.top = walls["top_plate"]
+        self.largest = 0.0
+        self.largest_plate = 0.0
+
+    def stresses(self):
+        sim, box = self.sim, self.box
+        force = -np.einsum("ij,ij->i", sim.walls.force[self.ids], sim.walls.normal[self.ids])
+        upper = max(float(sim.walls.centre[self.top, 2]) - box.shear_plane, 1e-9)
+        side = np.array([box.width, box.length, box.length, box.width])  # front back left right
+        floor = box.length * box.width
+        area = np.concatenate([[floor], side * box.shear_plane, side * upper, [floor]])
+        return force / area
+
+    def sample(self):
+        """The present stresses (Pa); returns (largest wall stress, plate stress)."""
+        stress = self.stresses()
+        plate = float(stress[-1])
+        self.largest = max(self.largest, float(stress.max()))
+        self.largest_plate = max(self.largest_plate, plate)
+        return float(stress.max()), plate
+
+
+class PlateServo:
+    """Stress control of the top plate during preparation, never below ``floor`` (m).
+
+    PFC's servo v = alpha A e / (K dt_servo) (``measurements.servo_velocity``) assumes a rigid
+    specimen, so it creeps into a loose one; an integral term (time ``integral_time``) makes up
+    for it: the plate speeds up while the error persists. Clipped at ``max_velocity``; the
+    integral does not wind up while clipped or at the floor."""
+
+    def __init__(self, sim, top, area, max_velocity, floor, interval_steps=10):
+        self.sim, self.top, self.area = sim, top, area
+        self.max_velocity, self.floor = max_velocity, floor
+        self.interval_steps = interval_steps
+        self.integral = 0.0
+        self.integral_time = 0.01  # s
+
+    def step(self, target, stress):
+        sim, top = self.sim, self.top
+        interval = self.interval_steps * sim.dt
+        error = stress - target
+        integral = self.integral + error * interval
+        v = servo_velocity(
+            sim,
+            top,
+            self.area,
+            error + integral / self.integral_time,
+            interval,
+            0.3,
+            self.max_velocity,
+        )
+        at_floor = float(sim.walls.centre[top, 2]) <= self.floor and v < 0.0
+        if at_floor:
+            v = 0.0
+            sim.walls.centre[top, 2] = max(float(sim.walls.centre[top, 2]), self.floor)
+        if abs(v) < self.max_velocity and not at_floor:
+            self.integral = integral
+        sim.set_wall_velocity(top, (0.0, 0.0, v))
+        sim.run(self.interval_steps)
+
+    def hold(self):
+        self.sim.set_wall_velocity(self.top, (0.0, 0.0, 0.0))
+        self.integral = 0.0
+
+
+def _grow(sim, history, box, spec, bound, reduce_friction, say):
+    """Radius expansion in the closed box: grow the clumps from ``initial_scale`` to their
+    parent size, the plate held at the box height (the target porosity is then met exactly).
+
+    Each interval of ``interval_steps`` the length scale s of every clump changes by
+    ds = min(ds_v, r (1 - s)) (1 - sigma / sigma_t), r = 2e-3, ds_v the step at which a
+    surface moves at GROWTH_SPEED, sigma the largest wall stress and sigma_t half the bound:
+    the growth slows as the clumps near their size (a jammed packing gains ~1e8 Pa per unit
+    of ds, so ds must be ~1e-5 by then) and reverses while the stress is above sigma_t, which
+    relieves overlaps at once. Within 1e-5 of the parent size the clumps take it.
+
+    A packing that jams below the parent size at this friction stalls at sigma_t. With
+    ``reduce_friction`` the friction is then lowered by ``friction_reduction_factor`` (YADE's
+    triaxial tutorial, with growth as the compaction), otherwise the growth fails with the
+    porosity it reached. Returns the friction used last."""
+    interval_steps = 10
+    rate = 2e-3
+    scale = spec["initial_scale"]
+    target = 0.5 * bound
+    radius = float(np.mean(sim.spheres.radius)) / scale  # of the grown members
+    largest_ds = GROWTH_SPEED * interval_steps * sim.dt / radius
+    friction = float(sim.spheres.friction[0])
+    stop = sim.time + spec["max_time"]
+    window = max(1, int(0.05 / (interval_steps * sim.dt)))  # stall test every 0.05 s
+    intervals = 0
+    window_start = scale
+    while scale < 1.0:
+        if sim.time > stop:
+            raise RuntimeError(
+                f"radius expansion: the clumps reached {scale:.4f} x their size in "
+                f"specimen.max_time = {spec['max_time']} s"
+            )
+        largest, _ = history.sample()
+        ds = min(largest_ds, rate * (1.0 - scale)) * (1.0 - largest / target)
+        ds = max(ds, -largest_ds)
+        grown = 1.0 if scale + ds > 1.0 - 1e-5 and largest < target else scale + ds
+        sim.scale_bodies(grown / scale)
+        scale = grown
+        sim.run(interval_steps)
+        intervals += 1
+        if intervals % window:
+            continue
+        progress, window_start = scale - window_start, scale
+        loaded = largest > 0.5 * target
+        # stalled: no growth at all; creeping: loaded and slower than 2e-3 per window (the
+        # friction holds the packing: growing through it would take tens of seconds)
+        if reduce_friction and loaded and progress < 2e-3:
+            friction *= spec["friction_reduction_factor"]
+            sim.set_friction(friction)
+            porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
+            say(f"jammed at porosity {porosity:.4f}: friction lowered to {friction:.3f}")
+        elif not reduce_friction and progress < 1e-5:
+            porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
+            raise RuntimeError(
+                f"radius expansion: the packing jammed at {scale:.4f} x size (porosity "
+                f"{porosity:.4f}) at friction {friction:g} under {target / 1e3:g} kPa; lower "
+                "specimen.growth_friction, raise specimen.preparation_stress_kpa, or use "
+                "specimen.method: friction_reduction"
+            )
+    return friction
+
+
+def _target_porosity(spec):
+    return 1.0 - spec["dry_density"] / spec["solid_density"]
+
+
+def _deposit(sim, history, box, spec, max_time, window=0.05):
+    """The column falls under ``deposition_gravity_factor`` x g until the surface sinks by less
+    than ``settle_creep`` x d_min in ``window`` s and the deposit is near rest."""
+    creep = spec["settle_creep"] * float(np.min(sim.spheres.radius)) * 2.0
     stop = sim.time + max_time
     surface = specimen_surface(sim)
     while sim.time < stop:
-        sim.run(max(1, int(window / sim.dt)))
+        for _ in range(10):
+            sim.run(max(1, int(window / (10 * sim.dt))))
+            history.sample()
         previous, surface = surface, specimen_surface(sim)
-        if previous - surface < creep and unbalanced_force_ratio(sim) < np.inf:
+        if previous - surface < creep and unbalanced_force_ratio(sim) < 0.05:
             break
     return surface
 
 
-def _settle(sim, ratio, max_time, chunk=1000):
-    """Run until the unbalanced-force ratio is below ``ratio``; returns the final ratio."""
+def _press(sim, history, servo, box, bound, max_time):
+    """Compaction by the plate at half the bound down to the box height (or the time limit)."""
+    stop = sim.time + max_time
+    while sim.time < stop and float(sim.walls.centre[servo.top, 2]) > box.height + 1e-9:
+        largest, plate = history.sample()
+        servo.step(0.5 * bound, plate)
+    servo.hold()
+
+
+def _settle(sim, history, servo, holding_stress, ratio, max_time):
+    """Run under the plate at the holding stress until the unbalanced-force ratio is below
+    ``ratio``; returns the final ratio."""
     stop = sim.time + max_time
     current = np.inf
+    check = max(1, int(0.005 / (servo.interval_steps * sim.dt)))
+    k = 0
     while sim.time < stop:
-        sim.run(chunk)
-        current = unbalanced_force_ratio(sim)
-        if current < ratio:
-            break
+        _, plate = history.sample()
+        servo.step(holding_stress, plate)
+        k += 1
+        if k % check == 0:
+            current = unbalanced_force_ratio(sim)
+            if current < ratio:
+                break
+    servo.hold()
     return current
 
 
-def _unload_plate(sim, top, area, stress, max_velocity, interval_steps=10):
-    """Back the top plate off until its stress is down to ``stress`` (Pa), then hold it there.
+def _build_scene(box, diameters, templates, spec, stiffness, friction, rng, method):
+    """The box and the clumps: at ``initial_scale`` x size spread through the box (radius
+    expansion, friction reduction), or full size in a column above it (deposit)."""
+    scene = Scene(*box.domain())
+    for t in templates:
+        scene.add_template(t)
+    material = dict(normal_stiffness=stiffness, friction=friction)
+    if method == "deposit":
+        names, column_top = place_clumps_in_column(
+            scene,
+            box,
+            diameters,
+            templates,
+            rng,
+            spec["solid_density"],
+            spec["placement_gap"],
+            **material,
+        )
+        plate_z = column_top + 0.01
+    else:
+        names = place_clumps_in_box(
+            scene,
+            box,
+            diameters,
+            templates,
+            rng,
+            spec["solid_density"],
+            spec["initial_scale"],
+            spec["placement_gap"],
+            **material,
+        )
+        plate_z = box.height
+    return scene, names, plate_z
 
-    Unloading releases the elastic part of the compaction (fast); waiting for the deposit to
-    come to rest would not end, as a frictionless deposit keeps creeping under any load."""
-    interval = interval_steps * sim.dt
-    for _ in range(int(0.05 / interval)):  # at most 0.05 s
-        error = float(sim.walls.force[top, 2]) / area - stress
-        if error <= 0.0:
-            break
-        v = servo_velocity(sim, top, area, error, interval, 0.3, max_velocity)
-        sim.set_wall_velocity(top, (0.0, 0.0, v))
-        sim.run(interval_steps)
-    sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
-    return float(sim.walls.force[top, 2]) / area
 
+def _preparation_simulation(scene, config, scale):
+    """The engine on the scene, its time step that of the grown clumps.
 
-def _compact(sim, top, box, spec):
-    """Press the frictionless deposit down to the box height with a stress-controlled plate,
-    then unload it to the holding stress.
-
-    Clumps interlock even without friction, so the compaction stress starts at
-    ``compaction_stress_kpa`` and doubles whenever the plate advances by less than a fifth of
-    ``compaction_velocity`` (as tamping would push harder); unloading before friction is
-    raised keeps that stress from being locked into the specimen. Returns the largest
-    compaction stress used (Pa).
-    """
-    area = box.length * box.width
-    stress = 1e3 * spec["compaction_stress_kpa"]
-    v_max = spec["compaction_velocity"]
-    stop = sim.time + spec["max_time"]
-    interval_steps = 10
-    window = max(1, int(0.01 / (interval_steps * sim.dt)))  # progress test every 0.01 s
-    window_time = window * interval_steps * sim.dt
-    while sim.walls.centre[top, 2] > box.height and sim.time < stop:
-        before = float(sim.walls.centre[top, 2])
-        for _ in range(window):
-            error = float(sim.walls.force[top, 2]) / area - stress
-            v = servo_velocity(sim, top, area, error, interval_steps * sim.dt, 0.3, v_max)
-            sim.set_wall_velocity(top, (0.0, 0.0, v))
-            sim.run(interval_steps)
-            if sim.walls.centre[top, 2] <= box.height:
-                break
-        if before - float(sim.walls.centre[top, 2]) < 0.2 * v_max * window_time:
-            stress *= 2.0  # too slow (a slow creep of the damped deposit): push harder
-    sim.set_wall_velocity(top, (0.0, 0.0, 0.0))
-    _unload_plate(sim, top, area, 1e3 * spec["holding_stress_kpa"], v_max)
-    return stress
+    Masses and lever arms scale together, so the critical step grows as scale^1.5 with the
+    clumps; the step of the parent-size clumps is stable (0.85 of critical at the default
+    initial scale 0.7 and safety 0.5) while they grow, and keeps the preparation cheap."""
+    engine, contact = config["engine"], config["contact"]
+    options = dict(local_damping=contact["local_damping"], damp_gravity=False)
+    dt = engine["dt"]
+    if dt is None:
+        small = Simulation(scene, **options)
+        critical = small.critical_dt / scale**1.5
+        dt = min(engine["time_step_safety"] * critical, small.critical_dt)
+    return Simulation(scene, dt=dt, **options)
 
 
 def generate_specimen(config, gradation, seed, progress=None):
@@ -142,8 +328,12 @@ def generate_specimen(config, gradation, seed, progress=None):
             f"--gradation: unknown {gradation!r}; allowed: {sorted(config['gradations'])}"
         )
     spec, contact = config["specimen"], config["contact"]
+    method = spec["method"]
+    if method not in METHODS:
+        raise ValueError(f"specimen.method: unknown {method!r}; allowed: {list(METHODS)}")
     g = config["gradations"][gradation]
-    box = ShearBox(**spec["box"], wall_height=5.0 * spec["box"]["height"])
+    column = method == "deposit"
+    box = ShearBox(**spec["box"], wall_height=(5.0 if column else 1.5) * spec["box"]["height"])
     warnings = []
     ratio = min(box.length, box.width) / g["d_max"]
     if ratio < BOX_SIZE_RULE:
@@ -168,63 +358,77 @@ def generate_specimen(config, gradation, seed, progress=None):
         raise ValueError(f"specimen.template_names: unknown {unknown}; allowed: {sorted(library)}")
     templates = [library[n] for n in spec["template_names"]]
 
-    scene = Scene(*box.domain())
-    for t in templates:
-        scene.add_template(t)
     stiffness = contact["stiffness"]
-    material = dict(normal_stiffness=stiffness, friction=spec["deposition_friction"])
-    say(f"placing {len(diameters)} clumps ({gradation}, seed {seed})")
-    names, column_top = place_clumps_in_column(
-        scene,
-        box,
-        diameters,
-        templates,
-        rng,
-        spec["solid_density"],
-        spec["placement_gap"],
-        **material,
+    first_friction = {
+        "radius_expansion": spec["growth_friction"],
+        "friction_reduction": contact["friction"],
+        "deposit": spec["deposition_friction"],
+    }[method]
+    say(f"placing {len(diameters)} clumps ({gradation}, seed {seed}, {method})")
+    scene, names, plate_z = _build_scene(
+        box, diameters, templates, spec, stiffness, first_friction, rng, method
     )
     walls = box.add_walls(
         scene,
-        column_top + 0.01,
+        plate_z,
         normal_stiffness=contact["wall_stiffness_factor"] * stiffness,
         friction=contact["wall_friction"],
     )
-    sim = Simulation(
-        scene,
-        dt=config["engine"]["dt"],
-        local_damping=contact["local_damping"],
-        damp_gravity=False,
-        time_step_safety=config["engine"]["time_step_safety"],
-    )
+    sim = _preparation_simulation(scene, config, 1.0 if column else spec["initial_scale"])
     top = walls["top_plate"]
-    target_ratio, max_time = spec["settle_unbalanced_force_ratio"], spec["max_time"]
-
-    say(f"deposition under {spec['deposition_gravity_factor']:g} g (dt = {sim.dt:.3g} s)")
-    sim.set_gravity((0.0, 0.0, -9.81 * spec["deposition_gravity_factor"]))
-    _deposit(sim, spec["settle_creep"] * g["d_min"], max_time)
-    sim.set_gravity((0.0, 0.0, -9.81))
-    deposit_ratio = unbalanced_force_ratio(sim)
-    deposit_height = specimen_surface(sim)
-
-    compacted = deposit_height > box.height
-    if compacted:
-        say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
-        sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
-        compaction_stress = _compact(sim, top, box, spec)
+    area = box.length * box.width
+    bound = 1e3 * spec["preparation_stress_kpa"]
+    history = StressHistory(sim, walls, box)
+    servo = PlateServo(sim, top, area, spec["compaction_velocity"], floor=box.height)
+    last_friction = first_friction
+    deposit_height = float("nan")
+    if column:
+        factor = spec["deposition_gravity_factor"]
+        say(f"deposition under {factor:g} g (dt = {sim.dt:.3g} s)")
+        sim.set_gravity((0.0, 0.0, -9.81 * factor))
+        deposit_height = _deposit(sim, history, box, spec, spec["max_time"])
+        sim.set_gravity((0.0, 0.0, -9.81))
+        if deposit_height > box.height:
+            say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
+            sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
+            _press(sim, history, servo, box, bound, spec["max_time"])
+        else:
+            sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
     else:
-        compaction_stress = 0.0
-        sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
-        warnings.append(
-            f"the deposit settled at {deposit_height:.4f} m, below the box height: the specimen "
-            "is denser than the target"
+        say(
+            f"radius expansion from {spec['initial_scale']:g} x size, friction "
+            f"{first_friction:g} (dt = {sim.dt:.3g} s)"
         )
+        sim.set_gravity((0.0, 0.0, 0.0))  # grown in place, then settled under gravity
+        last_friction = _grow(sim, history, box, spec, bound, method == "friction_reduction", say)
+        sim.set_gravity((0.0, 0.0, -9.81))
+    say(f"prepared at t = {sim.time:.3f} s: largest stress {history.largest / 1e3:.1f} kPa")
     sim.set_friction(contact["friction"])
-    final_ratio = _settle(sim, target_ratio, max_time)
+    servo.floor = 0.0  # settling: the plate follows the specimen down
+    final_ratio = _settle(
+        sim,
+        history,
+        servo,
+        1e3 * spec["holding_stress_kpa"],
+        spec["settle_unbalanced_force_ratio"],
+        spec["max_time"],
+    )
     height = min(float(sim.walls.centre[top, 2]), specimen_surface(sim))
     solid_volume = float(np.sum(np.pi / 6.0 * diameters**3))
     mass = sim.bodies.mass.copy()
     bulk_density = float(mass.sum() / (box.length * box.width * height))
+    porosity = 1.0 - solid_volume / (box.length * box.width * height)
+    target_porosity = _target_porosity(spec)
+    if abs(porosity - target_porosity) > spec["porosity_tolerance"]:
+        warnings.append(
+            f"porosity {porosity:.4f} misses the target {target_porosity:.4f} by "
+            f"{porosity - target_porosity:+.4f} (tolerance {spec['porosity_tolerance']:g})"
+        )
+    if history.largest > bound * (1 + 1e-9):
+        warnings.append(
+            f"the preparation stress reached {history.largest / 1e3:.1f} kPa, above "
+            f"specimen.preparation_stress_kpa = {spec['preparation_stress_kpa']:g}"
+        )
 
     # the template-frame orientation rebuilds each clump exactly (principal axes recomputed)
     orientation = np.empty((len(names), 4))
@@ -243,23 +447,27 @@ def generate_specimen(config, gradation, seed, progress=None):
         d_min=g["d_min"],
         d_max=g["d_max"],
         distribution=spec["distribution"],
+        preparation_method=method,
         particle_count=len(names),
         target_mass=target_mass,
         specimen_mass=float(mass.sum()),
         bulk_density=bulk_density,
         target_dry_density=spec["dry_density"],
-        porosity=1.0 - solid_volume / (box.length * box.width * height),
+        porosity=porosity,
+        target_porosity=target_porosity,
+        porosity_error=porosity - target_porosity,
         specimen_height=height,
         deposit_height=deposit_height,
-        compacted_by_top_plate=int(compacted),
         coordination_number=coordination_number(sim),
+        mechanical_coordination_number=mechanical_coordination_number(sim),
         unbalanced_force_ratio=final_ratio,
-        top_plate_stress=float(sim.walls.force[top, 2]) / (box.length * box.width),
-        compaction_stress=compaction_stress,
-        deposit_unbalanced_force_ratio=deposit_ratio,
-        deposition_friction=spec["deposition_friction"],
-        friction_lowered_during_deposition=int(spec["deposition_friction"] < contact["friction"]),
-        deposition_gravity_factor=spec["deposition_gravity_factor"],
+        top_plate_stress=float(sim.walls.force[top, 2]) / area,
+        max_preparation_stress=history.largest,
+        max_plate_stress=history.largest_plate,
+        preparation_stress_bound=bound,
+        preparation_friction=last_friction,
+        friction_lowered_during_preparation=int(last_friction < contact["friction"]),
+        deposition_gravity_factor=spec["deposition_gravity_factor"] if column else 0.0,
         generation_stiffness=stiffness,
         generation_time=sim.time,
         generation_steps=sim.step,

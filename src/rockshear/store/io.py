@@ -224,7 +224,11 @@ def run_dataset(test, specimen_path, config_slice, recorded):
             "seed",
             "particle_count",
             "specimen_height",
-            "deposition_friction",
+            "preparation_method",
+            "preparation_friction",
+            "max_preparation_stress",
+            "porosity_error",
+            "mechanical_coordination_number",
         )
     }
     attrs = {
@@ -239,6 +243,7 @@ def run_dataset(test, specimen_path, config_slice, recorded):
         "particle_stiffness_units": "N/m",
         "shear_velocity": test.test["shear_velocity"],
         "inertial_number": test.inertial_number,
+        "overconsolidation_ratio": test.overconsolidation_ratio,
         "time_step": test.sim.dt,
         "steps": test.sim.step,
         "specimen_file": str(specimen_path),

@@ -59,27 +59,50 @@ properties:
           width: {type: number, exclusiveMinimum: 0, default: 0.30, description: "y (shear), m"}
           height: {type: number, exclusiveMinimum: 0, default: 0.20, description: "m"}
           wing_length: {type: number, exclusiveMinimum: 0, default: 0.06, description: "m"}
+      method:
+        description: >
+          how the specimen reaches the dry density: radius_expansion (clumps grown in the box at
+          growth_friction), friction_reduction (grown, then compacted by the plate while the
+          friction is lowered step by step) or deposit (a column deposited under gravity, then
+          pressed by the plate); no stress during preparation exceeds preparation_stress_kpa
+        enum: [radius_expansion, friction_reduction, deposit]
+        default: radius_expansion
+      preparation_stress_kpa:
+        description: >
+          the largest wall or plate stress allowed while preparing, kPa (at most the lowest test
+          stress: a specimen loaded beyond the test stress is overconsolidated)
+        type: number
+        exclusiveMinimum: 0
+        default: 20.0
+      porosity_tolerance: {type: number, exclusiveMinimum: 0, default: 0.005, description: "allowed |porosity - target|; a miss is recorded and warned"}
+      initial_scale:
+        description: size of the clumps when placed, as a fraction of their parents' (radius expansion, friction reduction)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.7
+      growth_friction: {type: number, minimum: 0, default: 0.0, description: "particle friction while the clumps grow (radius_expansion)"}
+      friction_reduction_factor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "friction x this after each equilibrium above the target height (friction_reduction)"}
       deposition_friction:
-        description: particle friction while depositing and compacting (lowered to reach density)
+        description: particle friction while depositing and compacting (deposit)
         type: number
         minimum: 0
         default: 0.0
       deposition_gravity_factor:
-        description: gravity multiplier while the column falls (the settled state is relaxed at 1 g)
+        description: gravity multiplier while the column falls (deposit; the settled state is relaxed at 1 g)
         type: number
         minimum: 1
-        default: 8.0
-      placement_gap: {type: number, minimum: 0, default: 0.001, description: "m"}
+        default: 1.0
+      placement_gap: {type: number, minimum: 0, default: 0.0005, description: "smallest clearance between placed clumps, m"}
       settle_creep:
         description: deposition ends when the surface sinks by less than this x d_min in 0.05 s
         type: number
         exclusiveMinimum: 0
         default: 0.1
       settle_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
-      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.5, description: "largest top-plate velocity while compacting, m/s"}
-      compaction_stress_kpa: {type: number, exclusiveMinimum: 0, default: 10.0, description: "first top-plate stress while compacting (doubled while the plate stalls), kPa"}
-      holding_stress_kpa: {type: number, minimum: 0, default: 1.0, description: "top-plate stress after compaction, kPa"}
-      max_time: {type: number, exclusiveMinimum: 0, default: 3.0, description: "s of simulated time per stage"}
+      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "largest top-plate velocity while preparing, m/s"}
+      holding_stress_kpa: {type: number, minimum: 0, default: 1.0, description: "top-plate stress while the specimen settles with full friction, kPa"}
+      max_time: {type: number, exclusiveMinimum: 0, default: 5.0, description: "s of simulated time per stage"}
   contact:
     type: object
     default: {}

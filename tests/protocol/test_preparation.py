@@ -1,0 +1,97 @@
+"""Specimen preparation with a bounded stress history (the miniature box of tiny_campaign).
+
+Each method must reach the target porosity at the box height without any wall or plate
+stress above ``specimen.preparation_stress_kpa``; and the stress history must matter: a
+normally consolidated specimen contracts more under sigma_n than the same specimen preloaded
+to many times sigma_n and unloaded.
+"""
+
+import numpy as np
+import pytest
+
+from rockshear.protocol.direct_shear import RECORDED, DirectShearTest
+from rockshear.protocol.specimen import METHODS, generate_specimen
+from tiny_campaign import tiny_config
+
+
+@pytest.fixture(scope="module", params=METHODS)
+def prepared(request):
+    config = tiny_config()
+    config["specimen"]["method"] = request.param
+    return config, generate_specimen(config, "T", 2)
+
+
+@pytest.mark.slow
+def test_no_wall_or_plate_stress_exceeds_the_preparation_bound(prepared):
+    config, specimen = prepared
+    m = specimen.metadata
+    bound = 1e3 * config["specimen"]["preparation_stress_kpa"]
+    assert m["preparation_stress_bound"] == bound
+    assert 0.0 < m["max_preparation_stress"] <= bound
+    assert m["max_plate_stress"] <= m["max_preparation_stress"]
+
+
+@pytest.mark.slow
+def test_each_method_meets_the_target_porosity_within_the_tolerance(prepared):
+    config, specimen = prepared
+    m = specimen.metadata
+    target = 1.0 - config["specimen"]["dry_density"] / config["specimen"]["solid_density"]
+    assert m["target_porosity"] == pytest.approx(target)
+    assert abs(m["porosity"] - target) <= config["specimen"]["porosity_tolerance"]
+    assert "misses the target" not in m["warnings"]
+    assert m["unbalanced_force_ratio"] < config["specimen"]["settle_unbalanced_force_ratio"]
+
+
+def test_friction_reduction_lowers_the_friction_and_records_it():
+    config = tiny_config()
+    config["specimen"]["method"] = "friction_reduction"
+    config["specimen"]["preparation_stress_kpa"] = 5.0
+    m = generate_specimen(config, "T", 3).metadata
+    assert m["preparation_friction"] < config["contact"]["friction"]
+    assert m["friction_lowered_during_preparation"] == 1
+    assert m["max_preparation_stress"] <= 5e3
+
+
+def test_radius_expansion_at_full_friction_jams_and_says_how_far_it_got():
+    config = tiny_config()
+    config["specimen"]["growth_friction"] = 0.6
+    with pytest.raises(RuntimeError, match=r"jammed at .*porosity 0\.\d+.* friction 0.6"):
+        generate_specimen(config, "T", 3)
+
+
+class _Quiet:
+    def update(self, *args):
+        pass
+
+
+def _hold(test, normal_stress, duration):
+    """Servo the plate to ``normal_stress`` (Pa) for ``duration`` s before the test proper."""
+    test.normal_stress = normal_stress
+    for _ in range(int(duration / (test._chunk() * test.sim.dt))):
+        test._servo(integrate=False)
+        test.sim.run(test._chunk())
+
+
+def _largest_compression(test, normal_stress):
+    """Consolidate at ``normal_stress`` and shear; the largest settlement of the plate (m)."""
+    test.normal_stress = normal_stress
+    test.consolidate(_Quiet())
+    test.shear(_Quiet())
+    dz = np.array(test.records)[:, list(RECORDED).index("vertical_displacement")]
+    return -dz.min()
+
+
+@pytest.mark.slow
+def test_normally_consolidated_specimen_compresses_more_than_a_preloaded_one():
+    """The same specimen sheared at sigma_n: first loaded from its preparation stress, and
+    after a preload to 20 x sigma_n and unloading (overconsolidation ratio 20). The preload
+    locks a denser, interlocked structure in, which dilates at once."""
+    config = tiny_config()
+    sigma = 25e3
+    specimen = generate_specimen(config, "T", 4)
+    stiffness = config["contact"]["stiffness"]
+    normal = _largest_compression(DirectShearTest(specimen, config, sigma, stiffness), sigma)
+    preloaded = DirectShearTest(specimen, config, sigma, stiffness)
+    _hold(preloaded, 20 * sigma, 0.3)
+    overconsolidated = _largest_compression(preloaded, sigma)
+    assert normal > overconsolidated + 1e-5, (normal, overconsolidated)
