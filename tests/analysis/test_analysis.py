@@ -332,3 +332,16 @@ def test_envelope_standard_errors_and_bootstrap_interval_cover_the_true_paramete
     exact = analysis.fit_power_law([50.0, 100.0], [100.0, 150.0])  # two points: no spread
     assert np.isnan(exact["a_se"]) and exact["normal_stresses"] == 2
 
+
+def test_power_law_finding_through_two_stresses_is_not_tested():
+    strength = strength_of({"A": 5.2}, {"A": 0.757}, noise=0.05, replicates=2)
+    strength = strength[strength["normal_stress_kpa"].isin([50.0, 100.0])]
+    ref = read_study_reference(STUDY)
+    fits = analysis.envelope_fits(strength, ref, 50)
+    dil = strength[["gradation", "normal_stress_kpa", "replicate"]].copy()
+    dil["max_compression_mm"] = 0.5
+    dil["critical_shear_strain"] = 0.01
+    dil["final_vertical_displacement_mm"] = 1.0
+    table = findings(strength, fits, dil, None, ref, ["A"]).set_index("finding")
+    verdict = table.loc["strength envelope is a power law tau = a sn^b (R^2 >= 0.95)", "verdict"]
+    assert verdict == "not tested (fewer than 3 normal stresses)"

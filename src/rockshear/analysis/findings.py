@@ -14,11 +14,26 @@ import pandas as pd
 
 from .strength import apparent_friction_angle
 
+MIN_STRESSES_FOR_POWER_LAW = 3
 
-def _verdict(checks):
+
+def _distinct_stresses(dem_fits, strength):
+    """Per DEM fit row: the distinct normal stresses its gradation was fitted through."""
+    if "normal_stresses" in dem_fits:
+        return dem_fits["normal_stresses"].to_numpy(dtype=float)
+    counts = strength.groupby("gradation")["normal_stress_kpa"].nunique()
+    return dem_fits["gradation"].map(counts).to_numpy(dtype=float)
+
+
+def _with_se(value, se, fmt):
+    """'5.21 +/- 0.31' (the standard error), or the value alone when it has none."""
+    return fmt.format(value) + (f" +/- {fmt.format(se)}" if np.isfinite(se) else "")
+
+
+def _verdict(checks, untested="not tested (no data)"):
     checks = [bool(c) for c in checks]
     if not checks:
-        return "not tested (no data)"
+        return untested
     if all(checks):
         return "holds"
     if not any(checks):
@@ -66,11 +81,11 @@ def findings(strength, fits, dilation, calibration, reference, gradation_order):
     """The findings table. ``gradation_order``: gradations from the finest to the coarsest."""
     rows = []
 
-    def add(finding, checks, evidence, laboratory=""):
+    def add(finding, checks, evidence, laboratory="", untested="not tested (no data)"):
         rows.append(
             {
                 "finding": finding,
-                "verdict": _verdict(checks),
+                "verdict": _verdict(checks, untested),
                 "evidence": evidence,
                 "laboratory": laboratory,
             }
@@ -88,17 +103,22 @@ def findings(strength, fits, dilation, calibration, reference, gradation_order):
     )
     dem = fits[fits["source"] == "DEM"]
     lab = fits[fits["source"] != "DEM"]
+    # two points fit any power law exactly (R^2 = 1): the claim needs three stresses
+    stresses = _distinct_stresses(dem, strength)
+    tested = dem[stresses >= MIN_STRESSES_FOR_POWER_LAW]
     add(
         "strength envelope is a power law tau = a sn^b (R^2 >= 0.95)",
-        [r >= 0.95 for r in dem["r_squared"]],
+        [r >= 0.95 for r in tested["r_squared"]],
         "; ".join(
-            f"{r.gradation}: a={r.a:.3g}, b={r.b:.3f}, R2={r.r_squared:.3f}"
+            f"{r.gradation}: a={_with_se(r.a, getattr(r, 'a_se', np.nan), '{:.3g}')}, "
+            f"b={_with_se(r.b, getattr(r, 'b_se', np.nan), '{:.3f}')}, R2={r.r_squared:.3f}"
             for r in dem.itertuples()
         ),
         "; ".join(
             f"{r.gradation}: a={r.a:.3g}, b={r.b:.3f}, R2={r.r_squared:.3f}"
             for r in lab.itertuples()
         ),
+        untested=f"not tested (fewer than {MIN_STRESSES_FOR_POWER_LAW} normal stresses)",
     )
     sizes = [g for g in gradation_order if g in set(strength["gradation"])]
     by_sn = _series(
