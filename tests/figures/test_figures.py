@@ -79,3 +79,16 @@ def test_gray_levels_stay_printable():
     levels = [float(curves.gray(k, 5)) for k in range(5)]
     assert levels[0] == 0.0 and max(levels) <= 0.65
     assert np.all(np.diff(levels) > 0)
+
+
+def test_envelope_legend_gives_standard_errors_and_bootstrap_intervals(campaign):
+    reference = read_study_reference(STUDY)
+    strength = analysis.strength_table(campaign, 5, 0.02)
+    fits = analysis.envelope_fits(strength, reference, 50)
+    figure = curves.fig04_envelopes(
+        strength, fits, analysis.bootstrap_envelope(strength, 50), reference
+    )
+    labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    fit_labels = [t for t in labels if t.startswith("fit ")]
+    assert len(fit_labels) == 2
+    assert all("\u00b1" in t and re.search(r"\[[-\d.]+, [-\d.]+\]", t) for t in fit_labels)

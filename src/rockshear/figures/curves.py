@@ -101,6 +101,26 @@ def fig10_normal_stress(campaign):
     return fig
 
 
+def _plus_minus(fit, name, fmt):
+    """'5.21 +/- 0.31 [4.8, 5.8]': value, standard error, bootstrap interval (when known)."""
+    text = fmt.format(fit[name])
+    se = fit.get(f"{name}_se", np.nan)
+    if np.isfinite(se):
+        text += f" \u00b1 {fmt.format(se)}"
+    low, high = fit.get(f"{name}_low", np.nan), fit.get(f"{name}_high", np.nan)
+    if np.isfinite(low) and np.isfinite(high):
+        text += f" [{fmt.format(low)}, {fmt.format(high)}]"
+    return text
+
+
+def _fit_label(gradation, fit):
+    """The DEM envelope with its uncertainty: a, b +/- standard error [bootstrap interval]."""
+    return (
+        f"fit {gradation}: a = {_plus_minus(fit, 'a', '{:.3g}')}, "
+        f"b = {_plus_minus(fit, 'b', '{:.3f}')}"
+    )
+
+
 def fig04_envelopes(strength, fits, bands, reference):
     """Peak strength against normal stress: DEM points and fits, laboratory envelopes."""
     fig = Figure(figsize=(7.5, 4.2), layout="constrained")
@@ -127,7 +147,7 @@ def fig04_envelopes(strength, fits, bands, reference):
             runs["normal_stress_kpa"], runs["peak_kpa"], MARKERS[k], color=shade, label=f"DEM {g}"
         )
         a, b = dem.loc[g, ["a", "b"]]
-        ax.plot(grid, power_law(grid, a, b), "-", color=shade, label=f"fit {g}: {a:.3g} sn^{b:.3f}")
+        ax.plot(grid, power_law(grid, a, b), "-", color=shade, label=_fit_label(g, dem.loc[g]))
         if g in lab.index:
             la, lb = lab.loc[g, ["a", "b"]]
             ax.plot(
