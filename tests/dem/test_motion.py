@@ -426,3 +426,30 @@ def test_rotation_loop_is_compiled_to_vector_arithmetic():
     )
     assembly = loop.inspect_asm(loop.signatures[0])
     assert re.search(r"vmulpd\s+[^\n]*ymm", assembly), "the rotation loop is not vectorised"
+
+
+def test_scale_bodies_scales_mass_as_f_cubed_inertia_as_f_to_the_fifth_and_keeps_spin():
+    """Radius expansion at constant density: a clump scaled by f has f^3 its mass and f^5 its
+    principal inertia, its members f times their radius and offset; omega = I^-1 L is kept."""
+    from rockshear.dem.clump import ClumpTemplate
+    from rockshear.dem.engine import Simulation
+    from rockshear.dem.scene import Scene
+
+    scene = Scene(np.full(3, -1.0), np.full(3, 1.0))
+    scene.add_template(ClumpTemplate("pair", np.array([[0, 0, 0], [0.8, 0, 0.1]]), np.ones(2)))
+    scene.add_clump("pair", (0.0, 0.0, 0.0), 1e-4, 2650.0)
+    sim = Simulation(scene, gravity=(0.0, 0.0, 0.0))
+    sim.bodies.angular_momentum[0] = sim.bodies.principal_inertia[0] * (1.0, 2.0, 3.0)
+    mass, inertia = sim.bodies.mass.copy(), sim.bodies.principal_inertia.copy()
+    radius, offset = sim.spheres.radius.copy(), sim.spheres.offset.copy()
+    spin = sim.bodies.angular_momentum[0] / sim.bodies.principal_inertia[0]
+    sim.scale_bodies(1.25)
+    np.testing.assert_allclose(sim.bodies.mass, mass * 1.25**3, rtol=1e-14)
+    np.testing.assert_allclose(sim.bodies.principal_inertia, inertia * 1.25**5, rtol=1e-14)
+    np.testing.assert_allclose(sim.spheres.radius, radius * 1.25, rtol=1e-14)
+    np.testing.assert_allclose(sim.spheres.offset, offset * 1.25, rtol=1e-14)
+    np.testing.assert_allclose(
+        sim.bodies.angular_momentum[0] / sim.bodies.principal_inertia[0], spin, rtol=1e-14
+    )
+    with pytest.raises(ValueError, match="factor must be positive"):
+        sim.scale_bodies(0.0)

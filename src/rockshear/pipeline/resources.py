@@ -16,8 +16,8 @@ A DEM job's cost is particle-steps (every step visits every clump)::
 * ``steps``: simulated time / time step. A shear run simulates consolidation (taken as
   CONSOLIDATION_S, measured 0.002-0.03 s) then ``(max_shear_strain + shear_ramp_strain) *
   width / shear_velocity`` (the ramp costs half its strain again); a specimen simulates
-  deposition, compaction and settling, taken as SPECIMEN_SIMULATED_S (measured 0.86 and
-  0.92 s of simulated time for gradations C and B), at most 3 stages x ``specimen.max_time``.
+  its preparation and settling, taken as SPECIMEN_SIMULATED_S (radius expansion of gradation
+  C: 4.3 s of simulated time), at most 3 stages x ``specimen.max_time``.
 * the time step: ``engine.dt`` if set, else the engine's automatic step, estimated as
   ``time_step_safety * CLUMP_DT_FACTOR * sqrt(m_min / K)`` with ``m_min`` the mass of a
   d_min parent and ``K`` the series stiffness of a particle against a wall (the stiffer
@@ -66,8 +66,8 @@ RUNTIME_SAFETY = 2.0
 MIN_RUNTIME_MINUTES = 1
 CLUMP_DT_FACTOR = 0.29  # automatic dt / (time_step_safety * sqrt(m_min / K)), shipped templates
 CONSOLIDATION_S = 0.05  # simulated seconds of consolidation before shearing
-SPECIMEN_SIMULATED_S = 1.0  # simulated seconds to deposit, compact and settle a specimen
-SPECIMEN_STAGES = 3  # deposition, compaction, settling: each at most specimen.max_time
+SPECIMEN_SIMULATED_S = 5.0  # simulated seconds to prepare and settle a specimen
+SPECIMEN_STAGES = 3  # preparation (deposition and compaction), settling: each at most max_time
 MEM_BASE_MB = 300.0
 MEM_PER_PARTICLE_MB = 0.5
 MEM_SAFETY = 1.5
