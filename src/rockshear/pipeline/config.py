@@ -85,6 +85,17 @@ def _check_consistency(config):
         for name in names:
             if name not in config["gradations"]:
                 raise ConfigError(f"config: {key}: unknown gradation {name!r}; allowed: {known}")
+    replicates = config["campaign"]["replicates"]
+    if isinstance(replicates, dict):
+        needed = sorted(
+            set(config["campaign"]["gradations"]) | {config["calibration"]["gradation"]}
+        )
+        missing = [g for g in needed if g not in replicates]
+        if missing:
+            raise ConfigError(
+                f"config: campaign.replicates: no count for gradation(s) {missing}; give one "
+                f"per gradation of {needed}, or one number for all"
+            )
     figures = config["figures"]
     if figures["snapshot_gradation"] not in (None, *config["campaign"]["gradations"]):
         raise ConfigError(

@@ -47,8 +47,14 @@ def stress_label(value):
     return f"{float(value):g}"
 
 
-def replicate_seeds(config):
-    return list(range(1, config["campaign"]["replicates"] + 1))
+def replicate_count(config, gradation):
+    """campaign.replicates: one number for every gradation, or one per gradation."""
+    replicates = config["campaign"]["replicates"]
+    return int(replicates[gradation] if isinstance(replicates, dict) else replicates)
+
+
+def replicate_seeds(config, gradation):
+    return list(range(1, replicate_count(config, gradation) + 1))
 
 
 def specimen_path(gradation, seed):
@@ -74,7 +80,7 @@ def campaign_runs(config):
         )
         for g in config["campaign"]["gradations"]
         for s in config["test"]["normal_stresses_kpa"]
-        for seed in replicate_seeds(config)
+        for seed in replicate_seeds(config, g)
     ]
 
 
@@ -91,7 +97,7 @@ def calibration_runs(config):
         )
         for k in config["calibration"]["stiffnesses"]
         for s in config["test"]["normal_stresses_kpa"]
-        for seed in replicate_seeds(config)
+        for seed in replicate_seeds(config, config["calibration"]["gradation"])
     ]
 
 
@@ -100,17 +106,17 @@ def campaign_vtk_folders(config):
         CAMPAIGN_VTK.format(gradation=g, sigma=stress_label(s), seed=seed)
         for g in config["campaign"]["gradations"]
         for s in config["test"]["normal_stresses_kpa"]
-        for seed in replicate_seeds(config)
+        for seed in replicate_seeds(config, g)
     ]
 
 
 def all_specimens(config):
     gradations = set(config["campaign"]["gradations"]) | {config["calibration"]["gradation"]}
-    return [specimen_path(g, s) for g in sorted(gradations) for s in replicate_seeds(config)]
+    return [specimen_path(g, s) for g in sorted(gradations) for s in replicate_seeds(config, g)]
 
 
 # --- slices --------------------------------------------------------------------------------
-RUNTIME_TEST_KEYS = ("normal_stresses_kpa", "checkpoint_minutes")
+RUNTIME_TEST_KEYS = ("normal_stresses_kpa", "checkpoint_minutes", "strict_quality")
 
 
 def canonical(value, node=None):

@@ -196,4 +196,11 @@ properties:
           - {type: number, exclusiveMinimum: 0}
           - {const: calibrated}
         default: 1.0e8
-      replicates: {type: integer, minimum: 1, default: 1}
+      replicates:
+        description: >
+          specimens (seeds 1..n) per gradation: one number for all, or one per gradation
+          ({A: 2, B: 3, C: 5}); the calibration uses those of calibration.gradation
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {type: object, minProperties: 1, additionalProperties: {type: integer, minimum: 1}}
+        default: 1
