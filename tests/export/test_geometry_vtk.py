@@ -207,6 +207,8 @@ def _labelled_with_units(fig):
     unit = UNIT
     for ax in fig.axes:
         labels = [ax.get_xlabel(), ax.get_ylabel()]
+        if hasattr(ax, "_colorbar"):  # a colourbar labels its one axis
+            labels = [label for label in labels if label]
         if hasattr(ax, "get_zlabel"):
             labels.append(ax.get_zlabel())
         assert all(unit.search(label) for label in labels), labels
@@ -230,8 +232,30 @@ def test_figures_are_figures_with_axes_labelled_in_units(make, run, specimen):
     assert _labelled_with_units(fig)
 
 
-def test_displacement_panels_say_when_a_strain_was_not_snapshotted(run):
-    fig = particles.fig14_displacement_vectors(run, strains=(0.015, 0.11))
-    first, second = (ax.get_title() for ax in fig.axes)
-    assert "1.5 %" in first and "not in run" not in first
-    assert "not in run" in second and "6.0 %" in second
+def test_displacement_panels_say_once_when_a_strain_was_not_snapshotted(run):
+    fig = particles.fig14_displacement_vectors(run, strains=(0.015, 0.11, 0.2))
+    titles = [ax.get_title() for ax in fig.axes]
+    assert len(titles) == 2  # 11 % and 20 % both fall on the last snapshot: one panel
+    assert "1.5 %" in titles[0] and "nearest" not in titles[0]
+    assert "6.0 %" in titles[1] and "nearest snapshot" in titles[1]
+    note = fig.get_suptitle()
+    assert "11.0 %" in note and "20.0 %" in note and note.count("no snapshot") == 1
+    exact = particles.fig15_force_chains(run, strains=(0.0, 0.02))
+    assert len(exact.axes) == 2 and exact.get_suptitle() == ""
+
+
+def test_specimen_figure_has_a_size_colourbar_and_box_lines_behind_the_spheres(run):
+    fig = particles.fig08_specimen_in_box(run)
+    assert any("diameter (mm)" in ax.get_ylabel() for ax in fig.axes)
+    scene = fig.axes[0]
+    lines = [c for c in scene.collections if type(c).__name__ == "Line3DCollection"]
+    spheres = [c for c in scene.collections if type(c).__name__ == "Poly3DCollection"]
+    assert lines and spheres
+    assert max(c.get_zorder() for c in lines) < min(c.get_zorder() for c in spheres)
+
+
+def test_layer_colours_differ_in_grey_from_every_other_layer():
+    grey = particles._layer_colours(6) @ [0.299, 0.587, 0.114]
+    gaps = np.abs(grey[:, None] - grey[None, :])[~np.eye(6, dtype=bool)]
+    assert gaps.min() > 0.05
+    assert np.all(np.abs(np.diff(grey)) > 0.2)  # neighbouring layers contrast strongly

@@ -4,7 +4,9 @@ vectors and force chains. Each function takes datasets and returns a matplotlib 
 Side views look along +x (from the x = 0 wall), so the shear in +y runs left to right.
 """
 
+import matplotlib as mpl
 import numpy as np
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -15,6 +17,8 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 from ..analysis import geometry
 
 MM = 1e3  # m -> mm
+# cividis rises monotonically in lightness: its colours stay apart when printed in grey
+PALETTE = mpl.colormaps["cividis"]
 LIGHT = np.array([-0.4, -0.6, 0.7]) / np.linalg.norm([-0.4, -0.6, 0.7])
 
 
@@ -32,14 +36,22 @@ def _sphere_faces(centres, radii, n_around=14, n_up=8):
     return faces.reshape(-1, 4, 3), np.tile(normals, (len(centres), 1))
 
 
-def _draw_spheres(ax, centres, radii, grey):
-    """Spheres as one shaded polygon collection (sorted by depth together), grey in 0..1."""
+def _draw_spheres(ax, centres, radii, colour, zorder=2):
+    """Spheres as one shaded polygon collection (sorted by depth together); ``colour``: a
+    grey level in 0..1 (one, or one per sphere) or RGB rows (n, 3)."""
     faces, normals = _sphere_faces(centres, radii)
     shade = 0.45 + 0.55 * np.clip(normals @ LIGHT, 0.0, 1.0)
-    per_face = np.repeat(np.broadcast_to(grey, len(centres)), len(faces) // len(centres))
-    colour = np.clip(per_face * shade, 0.0, 1.0)
+    colour = np.asarray(colour, dtype=float)
+    rgb = colour[..., :3] if colour.ndim == 2 else np.repeat(colour[..., None], 3, axis=-1)
+    rgb = np.broadcast_to(rgb, (len(centres), 3))
+    per_face = np.repeat(rgb, len(faces) // len(centres), axis=0)
     ax.add_collection3d(
-        Poly3DCollection(faces, facecolors=np.column_stack([colour] * 3), edgecolors="none")
+        Poly3DCollection(
+            faces,
+            facecolors=np.clip(per_face * shade[:, None], 0.0, 1.0),
+            edgecolors="none",
+            zorder=zorder,
+        )
     )
     return faces
 
@@ -74,12 +86,40 @@ def _side_axes(ax, title):
     ax.set_title(title, fontsize=10)
 
 
-def _strain_title(requested, reached, exact):
-    if exact or abs(requested - reached) < 1e-3:
-        return f"shear strain {100 * reached:.1f} %"
-    return (
-        f"requested {100 * requested:.1f} % (not in run):\nnearest snapshot {100 * reached:.1f} %"
-    )
+def snapshot_panels(run, strains):
+    """The snapshots to show for the requested shear ``strains``, each once.
+
+    Returns (panels, missing): panels are (snapshot index, strain reached, exact) in the
+    order first requested, a snapshot nearest to several requests appearing once; missing
+    are the requested strains the run has no snapshot for (the nearest one stands in).
+    """
+    panels, missing = [], []
+    for (k, reached, exact), requested in zip(
+        geometry.nearest_snapshots(run, strains), strains, strict=True
+    ):
+        exact = exact or abs(requested - reached) < 1e-3
+        if not exact:
+            missing.append(requested)
+        known = [n for n, panel in enumerate(panels) if panel[0] == k]
+        if known:
+            n = known[0]
+            panels[n] = (k, reached, panels[n][2] or exact)
+        else:
+            panels.append((k, reached, exact))
+    return panels, missing
+
+
+def _strain_title(reached, exact):
+    return f"shear strain {100 * reached:.1f} %" + ("" if exact else " (nearest snapshot)")
+
+
+def _missing_note(fig, missing):
+    """Say once which requested strains the run has no snapshot for."""
+    if missing:
+        listed = ", ".join(f"{100 * s:.1f} %" for s in missing)
+        fig.suptitle(
+            f"no snapshot at {listed} in this run: the nearest snapshot is shown", fontsize=9
+        )
 
 
 def fig07_clump_templates(specimen):
@@ -111,34 +151,43 @@ def fig08_specimen_in_box(run):
     centres = MM * geometry.sphere_centres(run, 0)
     body = run["sphere_body"].values
     d = run["parent_diameter"].values
-    grey = 0.35 + 0.5 * (d - d.min()) / max(np.ptp(d), 1e-12)  # larger parents lighter
-    fig = Figure(figsize=(7, 6), layout="constrained")
+    size = mpl.colors.Normalize(MM * d.min(), MM * d.max() + 1e-9)
+    colour = PALETTE(size(MM * d))[:, :3]
+    fig = Figure(figsize=(7.5, 6), layout="constrained")
     ax = fig.add_subplot(projection="3d", computed_zorder=False)
-    faces = _draw_spheres(ax, centres, MM * run["sphere_radius"].values, grey[body])
-    points = faces.reshape(-1, 3)
+    points = np.empty((0, 3))
     try:
         walls = geometry.box_outline(run, 0)
         edges = [MM * c[[0, 1, 2, 3, 0]] for c in walls.values()]
-        ax.add_collection3d(Line3DCollection(edges, colors="black", linewidths=0.8, zorder=5))
-        points = np.concatenate([points, *edges])
+        # behind the spheres: the box frames the specimen without hiding it
+        ax.add_collection3d(Line3DCollection(edges, colors="0.3", linewidths=0.7, zorder=1))
+        points = np.concatenate(edges)
     except ValueError:
         pass  # the run names no reachable box geometry
+    faces = _draw_spheres(ax, centres, MM * run["sphere_radius"].values, colour[body], zorder=2)
+    points = np.concatenate([points, faces.reshape(-1, 3)])
+    fig.colorbar(
+        ScalarMappable(size, PALETTE), ax=ax, shrink=0.6, label="parent sphere diameter (mm)"
+    )
     _equal_3d(ax, points)
     ax.view_init(elev=22, azim=-55)
     ax.set_title(
         f"specimen {run.attrs.get('specimen_gradation', '')} in the box: "
-        f"{len(d)} clumps, parent d = {MM * d.min():.0f}-{MM * d.max():.0f} mm\n"
-        "(lighter: larger parent)",
+        f"{len(d)} clumps, parent d = {MM * d.min():.0f}-{MM * d.max():.0f} mm",
         fontsize=10,
     )
     return fig
 
 
 def _layer_colours(n_layers):
-    """Alternating dark and light greys, each rising with height: neighbours always contrast."""
-    k = np.arange(n_layers)
-    dark = 0.12 + 0.28 * k / max(n_layers - 1, 1)
-    return np.where(k % 2 == 0, dark, dark + 0.5)
+    """RGB (n, 3): one palette level per layer, each distinct in lightness; the levels are
+    interleaved (dark and light halves alternate with height) so that neighbours contrast."""
+    levels = np.linspace(0.0, 0.95, n_layers)
+    half = (n_layers + 1) // 2
+    order = np.empty(n_layers, dtype=int)
+    order[0::2] = np.arange(half)
+    order[1::2] = np.arange(half, n_layers)
+    return PALETTE(levels[order])[:, :3]
 
 
 def fig13_post_shear_layers(run):
@@ -148,22 +197,20 @@ def fig13_post_shear_layers(run):
     radii = MM * run["sphere_radius"].values
     layer = run["layer"].values[run["sphere_body"].values]
     n_layers = int(run["layer"].values.max()) + 1
-    grey = _layer_colours(n_layers)[layer]
+    colour = _layer_colours(n_layers)[layer]
     order = np.argsort(-centres[:, 0])  # far spheres first: the nearer ones cover them
     circles = [Circle(centres[i, 1:], radii[i]) for i in order]
     fig = Figure(figsize=(7.5, 5), layout="constrained")
     ax = fig.add_subplot()
     ax.add_collection(
-        PatchCollection(
-            circles, facecolors=np.column_stack([grey[order]] * 3), edgecolors="black", lw=0.3
-        )
+        PatchCollection(circles, facecolors=colour[order], edgecolors="black", lw=0.3)
     )
     _side_box(ax, run, k)
     ax.autoscale_view()
     reached = 100 * float(run["snapshot_shear_strain"].values[k])
     _side_axes(ax, f"layers after shearing to {reached:.1f} % (view along +x)")
     legend = [
-        Patch(facecolor=str(g), edgecolor="black", label=f"layer {n}" + " (bottom)" * (n == 0))
+        Patch(facecolor=g, edgecolor="black", label=f"layer {n}" + " (bottom)" * (n == 0))
         for n, g in reversed(list(enumerate(_layer_colours(n_layers))))
     ]
     ax.legend(handles=legend, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
@@ -176,12 +223,17 @@ def _nice_length(value):
     return max(m * power for m in (1, 2, 5) if m * power <= value)
 
 
-def fig14_displacement_vectors(run, strains=(0.015, 0.055, 0.11)):
+DISPLACEMENT_STRAINS = (0.015, 0.055, 0.11)  # the study's Fig. 14
+FORCE_CHAIN_STRAINS = (0.0, 0.02, 0.06)  # the study's Fig. 15
+
+
+def fig14_displacement_vectors(run, strains=None):
     """Clump displacements since shearing began (y-z arrows) at the snapshots nearest
-    ``strains``; arrows magnified per panel, the key gives their scale."""
-    chosen = geometry.nearest_snapshots(run, strains)
+    ``strains`` (default: the study's 1.5, 5.5, 11 %), each snapshot once; arrows magnified
+    per panel, the key gives their scale."""
+    chosen, missing = snapshot_panels(run, strains or DISPLACEMENT_STRAINS)
     fig = Figure(figsize=(4.2 * len(chosen), 4.0), layout="constrained")
-    for n, ((k, reached, exact), requested) in enumerate(zip(chosen, strains, strict=True)):
+    for n, (k, reached, exact) in enumerate(chosen):
         ax = fig.add_subplot(1, len(chosen), n + 1)
         y, z = (MM * run["body_position"].values[k][:, 1:]).T
         dy, dz = (MM * run["body_displacement"].values[k][:, 1:]).T
@@ -195,14 +247,16 @@ def fig14_displacement_vectors(run, strains=(0.015, 0.055, 0.11)):
         bottom, top = ax.get_ylim()
         ax.set_ylim(bottom, top + 0.15 * (top - bottom))  # room for the key
         ax.quiverkey(arrows, 0.85, 0.93, key, f"{key:g} mm", labelpos="W", coordinates="axes")
-        _side_axes(ax, _strain_title(requested, reached, exact))
+        _side_axes(ax, _strain_title(reached, exact))
+    _missing_note(fig, missing)
     return fig
 
 
-def fig15_force_chains(run, strains=(0.0, 0.02, 0.06)):
+def fig15_force_chains(run, strains=None):
     """Particle-particle contact forces in the y-z plane: a segment between the two clump
-    centroids per contact, width proportional to the normal force (same scale in all panels)."""
-    chosen = geometry.nearest_snapshots(run, strains)
+    centroids per contact, width proportional to the normal force (same scale in all panels),
+    at the snapshots nearest ``strains`` (default: the study's 0, 2, 6 %), each once."""
+    chosen, missing = snapshot_panels(run, strains or FORCE_CHAIN_STRAINS)
     picked = [geometry.particle_contacts(geometry.contacts_at(run, k)) for k, _, _ in chosen]
     largest = max(float(c["contact_normal_force"].max()) for c in picked if c.sizes["contact"])
     fig = Figure(figsize=(4.2 * len(chosen), 3.7), layout="constrained")
@@ -223,10 +277,11 @@ def fig15_force_chains(run, strains=(0.0, 0.02, 0.06)):
         )
         _side_box(ax, run, k)
         ax.autoscale_view()
-        _side_axes(ax, _strain_title(strains[n], reached, exact))
+        _side_axes(ax, _strain_title(reached, exact))
     handles = [
         Line2D([], [], color="black", lw=0.2 + 4.0 * f, label=f"{f * largest:.0f} N")
         for f in (0.25, 0.5, 1.0)
     ]
     fig.legend(handles=handles, title="normal force", loc="outside right center", fontsize=8)
+    _missing_note(fig, missing)
     return fig
