@@ -75,10 +75,11 @@ def test_curve_figures_draw_with_units(campaign, tmp_path):
     assert figures[1].axes[0].collections  # the bootstrap band
 
 
-def test_gray_levels_stay_printable():
-    levels = [float(curves.gray(k, 5)) for k in range(5)]
-    assert levels[0] == 0.0 and max(levels) <= 0.65
-    assert np.all(np.diff(levels) > 0)
+def test_series_colours_stay_apart_and_printable_in_grey():
+    rgb = np.array([curves.colour(k, 5)[:3] for k in range(5)])
+    grey = rgb @ [0.299, 0.587, 0.114]  # the grey a printer makes of each colour
+    assert np.all(np.diff(grey) > 0.08)  # distinct
+    assert grey.max() < 0.8  # still visible on white paper
 
 
 def test_envelope_legend_gives_standard_errors_and_bootstrap_intervals(campaign):
@@ -92,3 +93,36 @@ def test_envelope_legend_gives_standard_errors_and_bootstrap_intervals(campaign)
     fit_labels = [t for t in labels if t.startswith("fit ")]
     assert len(fit_labels) == 2
     assert all("\u00b1" in t and re.search(r"\[[-\d.]+, [-\d.]+\]", t) for t in fit_labels)
+
+
+def test_laboratory_compression_marker_only_at_a_stress_the_runs_have(campaign):
+    reference = read_study_reference(STUDY)  # quotes the compression at 200 kPa
+
+    def lab_markers(ds):
+        figure = curves.fig06_vertical_displacement(ds, reference)
+        return [line for ax in figure.axes for line in ax.lines if line.get_marker() == "x"]
+
+    assert lab_markers(campaign)  # 50, 100 and 200 kPa: shown at 200
+    low = campaign.sel(normal_stress=[50.0, 100.0])
+    assert lab_markers(low) == []
+    assert "not shown" in curves.fig06_vertical_displacement(low, reference).get_suptitle()
+
+
+def test_dem_against_laboratory_figure_has_an_overall_title(campaign):
+    figure = curves.fig12_dem_vs_lab(campaign, read_study_reference(STUDY))
+    assert "laboratory" in figure.get_suptitle()
+
+
+def test_fast_shearing_is_stamped_a_smoke_test(campaign):
+    from rockshear.figures import notes
+
+    slow = campaign.assign(inertial_number=(("gradation",), [2e-4, 5e-4]))
+    fast = campaign.assign(inertial_number=(("gradation",), [2e-4, 4.2e-3]))
+    assert notes.largest_inertial_number(fast) == pytest.approx(4.2e-3)
+    run = xr.Dataset(attrs={"inertial_number": 3e-3})
+    assert notes.largest_inertial_number(slow, run) == pytest.approx(3e-3)
+    for ds, stamped in ((slow, False), (fast, True)):
+        figure = curves.fig03_stress_strain(ds)
+        assert notes.mark_smoke_test(figure, notes.largest_inertial_number(ds)) is stamped
+        texts = " ".join(t.get_text() for t in figure.texts)
+        assert ("smoke test, not results" in texts) is stamped

@@ -1,9 +1,11 @@
 """The study's curve figures (3, 4, 5, 6, 10, 11, 12) from the aggregated datasets.
 
-Gray levels, line styles and markers tell the series apart, so the figures survive
-grayscale print. Each function returns a Figure; the rule scripts write the files.
+Colours from cividis (its lightness rises monotonically), line styles and markers tell the
+series apart, so the figures survive grayscale print. Each function returns a Figure; the
+rule scripts write the files.
 """
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -13,9 +15,10 @@ STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
 MARKERS = ["o", "s", "^", "D", "v", "P"]
 
 
-def gray(k, n):
-    """From black to a light gray that still prints."""
-    return str(round(0.65 * k / max(n - 1, 1), 3))
+def colour(k, n):
+    """Series k of n: cividis from dark blue to a yellow-grey light enough to tell apart and
+    dark enough to print (its grey level rises with k)."""
+    return mpl.colormaps["cividis"](0.8 * k / max(n - 1, 1))
 
 
 def _panels(n, width=4.0, height=3.2, rows=1, sharey=True):
@@ -42,7 +45,7 @@ def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
             ax.plot(
                 100 * curve["shear_strain"],
                 curve * scale,
-                color=gray(k, len(stresses)),
+                color=colour(k, len(stresses)),
                 linestyle=STYLES[k % len(STYLES)],
                 label=f"{sn:g} kPa",
             )
@@ -75,6 +78,8 @@ def fig06_vertical_displacement(campaign, reference):
                 label = "laboratory curves" if k == 0 else None
                 ax.plot(100 * curve["shear_strain"], 1e3 * curve, "k:", linewidth=0.8, label=label)
         points = lab[lab["gradation"] == str(g)]
+        # a laboratory point belongs next to curves at its own stress only
+        points = points[np.isin(points["normal_stress_kpa"], campaign["normal_stress"].values)]
         if len(points):
             stresses = ", ".join(f"{sn:g}" for sn in points["normal_stress_kpa"])
             ax.plot(
@@ -85,8 +90,13 @@ def fig06_vertical_displacement(campaign, reference):
                 label=f"laboratory, {stresses} kPa",
             )
         ax.legend(fontsize="x-small")
+    shown = lab[np.isin(lab["normal_stress_kpa"], campaign["normal_stress"].values)]
+    quoted = ", ".join(f"{sn:g}" for sn in sorted(lab["normal_stress_kpa"].unique()))
     fig.suptitle(
-        f"x: laboratory maximum compression at the critical strain ({reference.kind})",
+        f"x: laboratory maximum compression at the critical strain ({reference.kind})"
+        if len(shown)
+        else f"laboratory maximum compression quoted at {quoted} kPa only: "
+        "none of these runs' stresses, so not shown",
         fontsize="medium",
     )
     return fig
@@ -97,7 +107,7 @@ def fig10_normal_stress(campaign):
     fig, axes = _curves_by_stress(campaign, "measured_normal_stress", 1e-3, "normal stress (kPa)")
     for ax in axes:
         for k, sn in enumerate(campaign["normal_stress"].values):
-            ax.axhline(sn, color=gray(k, campaign.sizes["normal_stress"]), linewidth=0.5)
+            ax.axhline(sn, color=colour(k, campaign.sizes["normal_stress"]), linewidth=0.5)
     return fig
 
 
@@ -132,7 +142,7 @@ def fig04_envelopes(strength, fits, bands, reference):
     dem = fits[fits["source"] == "DEM"].set_index("gradation")
     lab = reference.envelopes.set_index("gradation")
     for k, g in enumerate(gradations):
-        shade = gray(k, len(gradations))
+        shade = colour(k, len(gradations))
         runs = strength[strength["gradation"] == g]
         if not bands.empty and g in set(bands["gradation"]):
             band = bands[bands["gradation"] == g]
@@ -174,7 +184,7 @@ def fig05_friction_angles(strength, fits, reference):
     dem = fits[fits["source"] == "DEM"].set_index("gradation")
     lab = reference.envelopes.set_index("gradation")
     for k, g in enumerate(gradations):
-        shade = gray(k, len(gradations))
+        shade = colour(k, len(gradations))
         runs = strength[strength["gradation"] == g]
         ax.plot(
             runs["normal_stress_kpa"],
@@ -230,7 +240,7 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
             ax.plot(
                 100 * curve["shear_strain"],
                 curve / 1e3,
-                color=gray(k, len(stiffness)),
+                color=colour(k, len(stiffness)),
                 linestyle=STYLES[k % len(STYLES)],
                 label=f"k = {kn:.0e} N/m",
             )
@@ -262,4 +272,8 @@ def fig12_dem_vs_lab(campaign, reference):
             ax.set_ylabel("shear stress (kPa)")
             ax.grid(alpha=0.3)
     axes[0, -1].legend(fontsize="x-small")
+    fig.suptitle(
+        "DEM against the laboratory: shear stress against shear strain "
+        f"(laboratory: {reference.kind})"
+    )
     return fig
