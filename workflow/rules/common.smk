@@ -26,6 +26,7 @@ wildcard_constraints:
     sigma="[0-9.]+",
     seed="[0-9]+",
     stiffness="[0-9.e+-]+",
+    method="[a-z_]+",
 
 
 def specimen_file(gradation, seed):
@@ -153,6 +154,10 @@ def figure_params(name):
         "dpi": config["figures"]["dpi"],
         "lab": analysis_params(),
         "calibration_gradation": config["calibration"]["gradation"],
+        "strains": {
+            "fig14": config["figures"]["displacement_strains"],
+            "fig15": config["figures"]["force_chain_strains"],
+        },
         "code_version": ANALYSIS_VERSION,
     }
 

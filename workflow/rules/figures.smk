@@ -25,6 +25,7 @@ rule fig04_envelopes:
         strength=f"{TABLES}/strength.csv",
         fits=f"{TABLES}/envelope_fits.csv",
         bands=f"{TABLES}/envelope_bands.csv",
+        campaign=CAMPAIGN_DATASET,  # its inertial numbers: a smoke test says so
     output:
         **figure_files("fig04", "envelopes", "Envelopes"),
     log:
@@ -44,6 +45,7 @@ rule fig05_friction_angles:
         unpack(lab_inputs),
         strength=f"{TABLES}/strength.csv",
         fits=f"{TABLES}/envelope_fits.csv",
+        campaign=CAMPAIGN_DATASET,  # its inertial numbers: a smoke test says so
     output:
         **figure_files("fig05", "friction_angles", "Envelopes"),
     log:

@@ -16,7 +16,7 @@ import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from rockshear.analysis.lab import reference_for  # noqa: E402
-from rockshear.figures import curves, particles  # noqa: E402
+from rockshear.figures import curves, notes, particles  # noqa: E402
 from rockshear.store.io import save_figure  # noqa: E402
 
 sm = snakemake  # noqa: F821
@@ -25,6 +25,15 @@ inputs, name = sm.input, sm.params.figure
 
 def dataset(key):
     return xr.load_dataset(getattr(inputs, key))
+
+
+def results_inertial_number():
+    """The largest inertial number of the results this figure shows (NaN for none)."""
+    keys = [k for k in ("campaign", "calibration", "run") if hasattr(inputs, k)]
+    return notes.largest_inertial_number(*(dataset(k) for k in keys))
+
+
+strains = sm.params.strains
 
 
 def table(key):
@@ -53,10 +62,12 @@ DRAW = {
     ),
     "fig12": lambda: curves.fig12_dem_vs_lab(dataset("campaign"), reference()),
     "fig13": lambda: particles.fig13_post_shear_layers(dataset("run")),
-    "fig14": lambda: particles.fig14_displacement_vectors(dataset("run")),
-    "fig15": lambda: particles.fig15_force_chains(dataset("run")),
+    "fig14": lambda: particles.fig14_displacement_vectors(dataset("run"), strains["fig14"]),
+    "fig15": lambda: particles.fig15_force_chains(dataset("run"), strains["fig15"]),
 }
 figure = DRAW[name]()
+if notes.mark_smoke_test(figure, results_inertial_number()):
+    print(f"{name}: marked as a smoke test (inertial number above the limit)", file=sys.stderr)
 save_figure(figure, sm.output.png, dpi=sm.params.dpi)
 save_figure(figure, sm.output.pdf)
 print(f"{name}: {sm.output.png}, {sm.output.pdf}", file=sys.stderr)

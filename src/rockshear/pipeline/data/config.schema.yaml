@@ -173,6 +173,18 @@ properties:
       dpi: {type: integer, minimum: 50, default: 150}
       snapshot_gradation: {type: ["string", "null"], default: null, description: "run shown in figs 8, 13-15; null: the first campaign gradation"}
       snapshot_normal_stress_kpa: {type: ["number", "null"], default: null, description: "null: the lowest normal stress"}
+      displacement_strains:
+        description: shear strains of the fig14 panels (the nearest snapshot of each, shown once); null, the study's 1.5, 5.5, 11 %
+        type: ["array", "null"]
+        items: {type: number, minimum: 0}
+        minItems: 1
+        default: null
+      force_chain_strains:
+        description: shear strains of the fig15 panels (the nearest snapshot of each, shown once); null, the study's 0, 2, 6 %
+        type: ["array", "null"]
+        items: {type: number, minimum: 0}
+        minItems: 1
+        default: null
   calibration:
     type: object
     default: {}
