@@ -9,6 +9,7 @@ specimen:
   # a box 4 diameters wide is loose along its walls: frictionless clumps jam near porosity
   # 0.445 there, so the smoke test targets 0.453 instead of the study's 0.434
   dry_density: 1450.0
+  preparation_stress_kpa: 25.0  # at most the lowest test stress
 contact:
   stiffness: 1.0e+6
 test:

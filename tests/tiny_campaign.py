@@ -12,6 +12,7 @@ TINY = {
         # a box 4 diameters wide is loose along its walls: frictionless clumps jam near
         # porosity 0.445 there, so the miniature targets 0.453 instead of the study's 0.434
         "dry_density": 1450.0,
+        "preparation_stress_kpa": 20.0,
     },
     "contact": {"stiffness": 1.0e6},
     "test": {

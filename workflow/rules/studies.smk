@@ -1,5 +1,6 @@
 # Studies that choose a setting of the campaign (not part of `all`): the shearing rate at
-# which halving it changes the peak by less than 5 % (the study's default config, gradation A).
+# which halving it changes the peak by less than 5 % (the study's default config, gradation
+# A), and the preparation method (`snakemake --cores 2 preparation_study`).
 
 
 rule rate_study:
@@ -19,3 +20,57 @@ rule rate_study:
         normal_stress_kpa=50.0,
     script:
         "../scripts/rate_study.py"
+
+
+use rule specimen as preparation_specimen with:
+    output:
+        stages.PREPARATION_SPECIMEN,
+    log:
+        stages.log_path(stages.PREPARATION_SPECIMEN, "preparation"),
+    benchmark:
+        stages.benchmark_path(stages.PREPARATION_SPECIMEN, "preparation")
+    params:
+        config=lambda w: stages.preparation_specimen_slice(
+            config, w.method, w.gradation
+        ),
+        engine_version=ENGINE_VERSION,
+
+
+use rule campaign_run as preparation_run with:
+    input:
+        specimen=stages.PREPARATION_SPECIMEN,
+    output:
+        stages.PREPARATION_RUN,
+    log:
+        stages.log_path(stages.PREPARATION_RUN, "preparation"),
+    benchmark:
+        stages.benchmark_path(stages.PREPARATION_RUN, "preparation")
+    params:
+        config=stages.shear_slice(config),
+        stiffness=config["contact"]["stiffness"],
+        normal_stress_kpa=lambda w: float(w.sigma),
+        engine_version=ENGINE_VERSION,
+
+
+rule preparation_study:
+    input:
+        runs=[path for _, path in stages.preparation_runs(config)],
+        study=lab_inputs()["study"],
+    output:
+        table=stages.PREPARATION_TABLE,
+        rows=stages.PREPARATION_TABLE.replace(".csv", "_runs.csv"),
+        png=stages.PREPARATION_FIGURE,
+        pdf=stages.PREPARATION_FIGURE.replace(".png", ".pdf"),
+    log:
+        "logs/studies/preparation_study.log",
+    benchmark:
+        "benchmarks/studies/preparation_study.tsv"
+    conda:
+        "../envs/rockshear.yaml"
+    threads: 1
+    params:
+        labels=[labels for labels, _ in stages.preparation_runs(config)],
+        options=stages.analysis_slice(config),
+        code_version=ANALYSIS_VERSION,
+    script:
+        "../scripts/preparation_study.py"

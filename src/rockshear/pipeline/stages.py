@@ -18,6 +18,10 @@ CAMPAIGN_DATASET = "results/datasets/campaign.nc"
 CALIBRATION_DATASET = "results/datasets/calibration.nc"
 CAMPAIGN_VTK = "results/vtk/campaign/{gradation}/{sigma}kPa/seed{seed}"
 SELECTED_STIFFNESS = "results/calibration/selected.yaml"
+PREPARATION_SPECIMEN = "results/preparation/{method}/specimens/{gradation}/seed{seed}.nc"
+PREPARATION_RUN = "results/preparation/{method}/runs/{gradation}/{sigma}kPa/seed{seed}.nc"
+PREPARATION_TABLE = "results/tables/preparation_study.csv"
+PREPARATION_FIGURE = "results/figures/preparation_study.png"
 
 
 def log_path(template, stage):
@@ -115,6 +119,26 @@ def all_specimens(config):
     return [specimen_path(g, s) for g in sorted(gradations) for s in replicate_seeds(config, g)]
 
 
+def preparation_runs(config):
+    """[(labels, path)] of the preparation study: methods x gradations x stresses x seeds."""
+    study = config["preparation_study"]
+    return [
+        (
+            {
+                "method": m,
+                "gradation": g,
+                "normal_stress_kpa": float(stress_label(s)),
+                "replicate": seed,
+            },
+            PREPARATION_RUN.format(method=m, gradation=g, sigma=stress_label(s), seed=seed),
+        )
+        for m in study["methods"]
+        for g in study["gradations"]
+        for s in study["normal_stresses_kpa"]
+        for seed in range(1, study["replicates"] + 1)
+    ]
+
+
 # --- slices --------------------------------------------------------------------------------
 RUNTIME_TEST_KEYS = ("normal_stresses_kpa", "checkpoint_minutes", "strict_quality")
 
@@ -156,6 +180,13 @@ def specimen_slice(config, gradation):
         "specimen": _section(config, "specimen"),
         "templates": _section(config, "templates"),
     }
+
+
+def preparation_specimen_slice(config, method, gradation):
+    """A specimen slice with ``specimen.method`` set to ``method``."""
+    part = specimen_slice(config, gradation)
+    part["specimen"] = {**part["specimen"], "method": method}
+    return part
 
 
 def _gradations_schema():

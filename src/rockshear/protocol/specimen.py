@@ -203,6 +203,11 @@ def _grow(sim, history, box, spec, bound, reduce_friction, say):
             continue
         progress, window_start = scale - window_start, scale
         loaded = largest > 0.5 * target
+        if intervals % (10 * window) == 0:
+            say(
+                f"t = {sim.time:.2f} s: clumps at {scale:.4f} x size, largest wall stress "
+                f"{largest / 1e3:.1f} kPa, friction {friction:.3g}"
+            )
         # stalled: no growth at all; creeping: loaded and slower than 2e-3 per window (the
         # friction holds the packing: growing through it would take tens of seconds)
         if reduce_friction and loaded and progress < 2e-3:

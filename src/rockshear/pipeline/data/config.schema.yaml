@@ -73,7 +73,7 @@ properties:
           stress: a specimen loaded beyond the test stress is overconsolidated)
         type: number
         exclusiveMinimum: 0
-        default: 20.0
+        default: 50.0
       porosity_tolerance: {type: number, exclusiveMinimum: 0, default: 0.005, description: "allowed |porosity - target|; a miss is recorded and warned"}
       initial_scale:
         description: size of the clumps when placed, as a fraction of their parents' (radius expansion, friction reduction)
@@ -196,6 +196,26 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         default: [1.0e7, 5.0e7, 1.0e8, 5.0e8, 1.0e9]
       refine: {type: boolean, default: false, description: "interpolate the chosen stiffness between the two best sweep points (parabola in log k)"}
+  preparation_study:
+    description: >
+      the grid of `snakemake preparation_study` (not part of the default target): specimens of
+      every method, sheared at each stress, seeds 1..replicates, at contact.stiffness
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      methods:
+        type: array
+        items: {enum: [radius_expansion, friction_reduction, deposit]}
+        minItems: 1
+        default: [radius_expansion, friction_reduction, deposit]
+      gradations: {type: array, items: {type: string}, minItems: 1, default: [A, C]}
+      normal_stresses_kpa:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [50, 200]
+      replicates: {type: integer, minimum: 1, default: 3}
   campaign:
     type: object
     default: {}

@@ -1,0 +1,94 @@
+"""The preparation study: how each preparation method's specimens respond, next to the
+laboratory (eq. 1 peaks and the compression measured at 200 kPa).
+
+Each run file gives one row (its specimen's porosity and mechanical coordination number,
+its largest compression and the strain at it, its dilation at the end, its peak); cells
+(method, gradation, normal stress) summarise the replicates by mean, standard deviation and
+the half-width of the 95 % confidence interval of the mean (Student's t)."""
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+from scipy import stats
+
+from .strength import dilation, peak_strength, power_law
+
+ROW_COLUMNS = (
+    "porosity",
+    "mechanical_coordination_number",
+    "max_preparation_stress_kpa",
+    "max_compression_mm",
+    "strain_at_max_compression",
+    "final_dilation_mm",
+    "peak_kpa",
+)
+
+
+def run_row(ds, smoothing_records, box_width):
+    """One run file's measures (mm and kPa, as the laboratory quotes them)."""
+    series = ds.swap_dims({"record": "shear_strain"}) if "record" in ds.dims else ds
+    series = series[["shear_stress", "vertical_displacement"]]
+    peak = peak_strength(series, smoothing_records)
+    dil = dilation(series, smoothing_records, box_width)
+    attrs = ds.attrs
+    return {
+        "porosity": float(attrs.get("specimen_porosity", np.nan)),
+        "mechanical_coordination_number": float(
+            attrs.get("specimen_mechanical_coordination_number", np.nan)
+        ),
+        "max_preparation_stress_kpa": float(attrs.get("specimen_max_preparation_stress", np.nan))
+        / 1e3,
+        "max_compression_mm": 1e3 * float(dil["max_compression"]),
+        "strain_at_max_compression": float(dil["critical_shear_strain"]),
+        "final_dilation_mm": 1e3 * float(dil["final_vertical_displacement"]),
+        "peak_kpa": float(peak["peak_shear_strength"]) / 1e3,
+    }
+
+
+def _half_width(values, level=0.95):
+    values = np.asarray(values, float)
+    values = values[np.isfinite(values)]
+    if values.size < 2:
+        return np.nan
+    return float(
+        stats.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
+    )
+
+
+def preparation_table(rows, reference):
+    """Cells of (method, gradation, normal_stress_kpa): mean, sd and 95 % half-width of each
+    measure over the replicates, with eq. 1's peak and the laboratory's 200 kPa compression.
+
+    ``rows``: a frame with method, gradation, normal_stress_kpa, replicate and ROW_COLUMNS;
+    ``reference``: the laboratory reference (analysis.lab.LabReference)."""
+    keys = ["method", "gradation", "normal_stress_kpa"]
+    cells = []
+    for key, group in rows.groupby(keys, sort=True):
+        cell = dict(zip(keys, key, strict=True), replicates=len(group))
+        for column in ROW_COLUMNS:
+            cell[f"{column}_mean"] = float(group[column].mean())
+            cell[f"{column}_sd"] = float(group[column].std(ddof=1)) if len(group) > 1 else np.nan
+            cell[f"{column}_ci95"] = _half_width(group[column])
+        envelope = reference.envelopes.set_index("gradation")
+        if cell["gradation"] in envelope.index:
+            e = envelope.loc[cell["gradation"]]
+            cell["eq1_peak_kpa"] = float(power_law(cell["normal_stress_kpa"], e["a"], e["b"]))
+        else:
+            cell["eq1_peak_kpa"] = np.nan
+        lab = reference.dilation.set_index(["gradation", "normal_stress_kpa"])
+        at = (cell["gradation"], float(cell["normal_stress_kpa"]))
+        cell["lab_max_compression_mm"] = (
+            float(lab.loc[at, "max_compression_mm"]) if at in lab.index else np.nan
+        )
+        cell["peak_error"] = cell["peak_kpa_mean"] / cell["eq1_peak_kpa"] - 1.0
+        cells.append(cell)
+    return pd.DataFrame(cells)
+
+
+def gather_rows(runs, smoothing_records, box_width):
+    """``runs``: [(labels {method, gradation, normal_stress_kpa, replicate}, path)]."""
+    rows = []
+    for labels, path in runs:
+        with xr.open_dataset(path) as ds:
+            rows.append({**labels, **run_row(ds.load(), smoothing_records, box_width)})
+    return pd.DataFrame(rows)
