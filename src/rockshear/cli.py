@@ -11,6 +11,7 @@ import argparse
 import sys
 
 from .dem.engine import SimulationError
+from .errors import QualityError
 
 
 def _positive_int(text):
@@ -51,6 +52,11 @@ def build_parser():
     )
     shear.add_argument("-o", "--output", required=True, help="run netCDF file")
     shear.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    shear.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with an error when the run fails a quality gate (test.strict_quality)",
+    )
 
     bench = sub.add_parser("bench", help="time the DEM engine on a dense shear-box packing")
     bench.add_argument("--particles", choices=("clumps", "spheres"), default="clumps")
@@ -140,7 +146,13 @@ def _run(args):
 
         stiffness = args.stiffness or config["contact"]["stiffness"]
         run_direct_shear(
-            config, args.specimen, args.normal_stress_kpa, stiffness, args.output, args.resume
+            config,
+            args.specimen,
+            args.normal_stress_kpa,
+            stiffness,
+            args.output,
+            args.resume,
+            strict=args.strict,
         )
     return 0
 
@@ -153,6 +165,9 @@ def main(argv=None):
         # bad input: one line naming the option, no traceback
         print(f"rockshear {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except QualityError as error:
+        print(f"rockshear {args.command}: quality gate failed: {error}", file=sys.stderr)
+        return 3
     except SimulationError as error:
         print(f"rockshear {args.command}: simulation failed: {error}", file=sys.stderr)
         return 1

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .dem.cache import drop_stale_cache
+from .errors import QualityError
 from .pipeline import stages
 from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
@@ -100,6 +101,7 @@ def run_direct_shear(
     resume=False,
     stream=None,
     interrupt_after_checkpoints=None,
+    strict=False,
 ):
     """Consolidate and shear one specimen; write the run file atomically.
 
@@ -162,4 +164,10 @@ def run_direct_shear(
     checkpoint_path.unlink(missing_ok=True)
     tau = dataset["shear_stress"].values
     progress.say(f"wrote {output}: peak shear stress {tau.max() / 1e3:.1f} kPa")
+    quality = str(dataset.attrs["quality"])
+    if quality != "passed":
+        for reason in quality.removeprefix("failed: ").split("; "):
+            progress.say(f"quality gate failed: {reason}")
+        if strict or config["test"]["strict_quality"]:
+            raise QualityError(f"{output}: run marked {quality}")
     return dataset

@@ -307,9 +307,51 @@ class DirectShearTest:
             if checkpoint is not None:
                 checkpoint(self)
             self._drive_upper_box()
-            self._servo(integrate=True)
+            error = self._servo(integrate=True)
+            sums = s.setdefault("servo_error_sums", [0, 0.0, 0.0])
+            sums[0] += 1
+            sums[1] += error
+            sums[2] += error * error
             self.sim.run(self._chunk())
         s["phase"] = "done"
+
+    # --- quality gates -------------------------------------------------------------------------
+    def quality(self):
+        """The run's quality measures and verdict: the servo error (relative to the target)
+        over shearing, the largest |relative energy balance error|, the inertial number and the
+        unbalanced-force ratio at the end of consolidation; ``quality`` is "passed" or
+        "failed: " and each gate beyond its threshold (config ``test.quality_gates``)."""
+        gates = self.test["quality_gates"]
+        n, total, squares = self.state.get("servo_error_sums", [0, 0.0, 0.0])
+        mean = total / n if n else float("nan")
+        sd = math.sqrt(max(0.0, squares / n - mean * mean)) if n else float("nan")
+        column = list(RECORDED).index("energy_balance_error")
+        balance = [abs(row[column]) for row in self.records]
+        energy = max(balance) if balance else float("nan")
+        values = {
+            "normal_stress_error_mean": mean,
+            "normal_stress_error_sd": sd,
+            "energy_balance_error_max": energy,
+            "inertial_number": self.inertial_number,
+            "consolidation_unbalanced_force_ratio": float(
+                self.state["consolidation"].get("consolidation_unbalanced_force_ratio", np.nan)
+            ),
+        }
+        checks = (
+            ("normal stress error mean", abs(mean), gates["normal_stress_error_mean"], "{:.3g}"),
+            ("normal stress error sd", sd, gates["normal_stress_error_sd"], "{:.3g}"),
+            ("energy balance error", energy, gates["energy_balance_error"], "{:.3%}"),
+            ("inertial number", self.inertial_number, gates["inertial_number"], "{:.3g}"),
+        )
+        reasons = [
+            f"{name} {fmt.format(value)} > {fmt.format(limit)}"
+            if math.isfinite(value)
+            else f"{name} not measured"
+            for name, value, limit, fmt in checks
+            if not value <= limit
+        ]
+        values["quality"] = "failed: " + "; ".join(reasons) if reasons else "passed"
+        return values
 
     def _record(self):
         sim = self.sim

@@ -250,6 +250,8 @@ def run_dataset(test, specimen_path, config_slice, recorded):
         "warnings": "; ".join(test.state["warnings"]),
         "config": json.dumps(config_slice, sort_keys=True),
         **_attributes(test.state["consolidation"]),
+        # quality gates: normal_stress_error_mean/_sd, energy balance, quality (passed/failed: ...)
+        **_attributes(test.quality()),
         **_attributes(specimen_attrs),
         **provenance(),
     }

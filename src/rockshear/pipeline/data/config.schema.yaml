@@ -148,6 +148,20 @@ properties:
       servo_interval_steps: {type: integer, minimum: 1, default: 10}
       servo_max_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "m/s"}
       checkpoint_minutes: {type: number, exclusiveMinimum: 0, default: 5.0}
+      quality_gates:
+        description: a run whose measure exceeds its threshold is marked "failed" (run attribute quality)
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          normal_stress_error_mean: {type: number, exclusiveMinimum: 0, default: 0.02, description: "largest |mean servo error| over shearing, relative to the target"}
+          normal_stress_error_sd: {type: number, exclusiveMinimum: 0, default: 0.10, description: "largest standard deviation of the servo error over shearing, relative"}
+          energy_balance_error: {type: number, exclusiveMinimum: 0, default: 0.01, description: "largest |relative energy balance error| over shearing"}
+          inertial_number: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "largest inertial number (quasi-static shearing)"}
+      strict_quality:
+        description: a run that fails a quality gate exits with an error (after writing its file)
+        type: boolean
+        default: false
   analysis:
     description: options of the analysis rules (no simulation depends on them)
     type: object
@@ -164,6 +178,7 @@ properties:
         default: null
       bootstrap_samples: {type: integer, minimum: 10, default: 1000, description: "resamples of the replicates for the envelope bands"}
       bootstrap_seed: {type: integer, minimum: 0, default: 0}
+      exclude_failed: {type: boolean, default: false, description: "leave runs whose quality is failed out of the tables and fits"}
   figures:
     description: options of the figure rules (no simulation depends on them)
     type: object
