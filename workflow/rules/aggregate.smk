@@ -2,7 +2,12 @@ rule aggregate_campaign:
     input:
         runs=campaign_runs(),
     output:
-        CAMPAIGN_DATASET,
+        report(
+            CAMPAIGN_DATASET,
+            category="Datasets",
+            subcategory="Campaign",
+            caption="../report/campaign_dataset.rst",
+        ),
     log:
         "logs/aggregate/campaign.log",
     benchmark:
@@ -23,7 +28,12 @@ use rule aggregate_campaign as aggregate_calibration with:
     input:
         runs=calibration_runs(),
     output:
-        CALIBRATION_DATASET,
+        report(
+            CALIBRATION_DATASET,
+            category="Datasets",
+            subcategory="Calibration",
+            caption="../report/calibration_dataset.rst",
+        ),
     log:
         "logs/aggregate/calibration.log",
     benchmark:

@@ -10,6 +10,7 @@ rule strength:
             f"{TABLES}/strength.csv",
             category="Tables",
             caption="../report/strength.rst",
+            subcategory="Peak strength",
         ),
     log:
         "logs/analysis/strength.log",
@@ -32,6 +33,7 @@ rule envelopes:
             f"{TABLES}/envelope_fits.csv",
             category="Tables",
             caption="../report/envelope_fits.rst",
+            subcategory="Strength envelopes",
         ),
         bands=f"{TABLES}/envelope_bands.csv",
     log:
@@ -55,6 +57,7 @@ rule friction_angles:
             f"{TABLES}/friction_angle_trend.csv",
             category="Tables",
             caption="../report/friction_angle_trend.rst",
+            subcategory="Friction angles",
         ),
     log:
         "logs/analysis/friction_angles.log",
@@ -76,6 +79,7 @@ rule dilation:
             f"{TABLES}/dilation.csv",
             category="Tables",
             caption="../report/dilation.rst",
+            subcategory="Dilation",
         ),
     log:
         "logs/analysis/dilation.log",
@@ -99,8 +103,14 @@ rule calibration_choice:
             f"{TABLES}/calibration_error.csv",
             category="Calibration",
             caption="../report/calibration_error.rst",
+            subcategory="Error per stiffness",
         ),
-        selected=SELECTED_STIFFNESS,
+        selected=report(
+            SELECTED_STIFFNESS,
+            category="Calibration",
+            subcategory="Chosen stiffness",
+            caption="../report/selected.rst",
+        ),
     log:
         "logs/analysis/calibration_choice.log",
     benchmark:
@@ -127,6 +137,7 @@ rule findings:
             f"{TABLES}/findings.csv",
             category="Findings",
             caption="../report/findings.rst",
+            subcategory="The study's conclusions",
         ),
     log:
         "logs/analysis/findings.log",
@@ -152,11 +163,13 @@ rule study_tables:
             f"{TABLES}/table1_gradations.csv",
             category="Tables",
             caption="../report/table1.rst",
+            subcategory="Study tables",
         ),
         table2=report(
             f"{TABLES}/table2_micro_parameters.csv",
             category="Tables",
             caption="../report/table2.rst",
+            subcategory="Study tables",
         ),
     log:
         "logs/analysis/study_tables.log",

@@ -167,6 +167,7 @@ def figure_files(name, stem, category):
         "png": report(
             f"{FIGURES}/{name}_{stem}.png",
             category=category,
+            subcategory=f"Fig. {int(name[3:])}: {stem.replace('_', ' ')}",
             caption=f"../report/{name}.rst",
         ),
         "pdf": f"{FIGURES}/{name}_{stem}.pdf",
