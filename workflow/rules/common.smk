@@ -1,9 +1,12 @@
 # Config validation, the campaign's target lists and config slices: Python helpers only.
 import os
+import sys
+
+from snakemake.logging import logger
 
 from rockshear.pipeline.config import validate as validate_config
 from rockshear.pipeline import resources as job_resources
-from rockshear.pipeline import stages
+from rockshear.pipeline import report_check, stages
 from rockshear.store.provenance import analysis_version, engine_version
 
 # fills the schema's defaults (src/rockshear/pipeline/data/config.schema.yaml) and fails with the key
@@ -14,6 +17,13 @@ validate_config(config)
 ENGINE_VERSION = engine_version()
 # the analysis and figure code's version: a change reruns the analysis, figures and VTK
 ANALYSIS_VERSION = analysis_version()
+
+# the report shows the results on disk with this config: warn when they came from another
+# (the warning also heads the report: workflow/report/workflow.rst reads this key)
+if any(arg.startswith("--report") for arg in sys.argv):
+    config["report_warning"] = report_check.report_warning(config)
+    if config["report_warning"]:
+        logger.warning(config["report_warning"])
 
 # paths, labels and config slices: src/rockshear/pipeline/stages.py (also used by the scripts)
 CAMPAIGN_DATASET = stages.CAMPAIGN_DATASET
