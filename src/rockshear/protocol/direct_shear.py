@@ -197,6 +197,7 @@ class DirectShearTest:
             interval,
             t["servo_gain"],
             v_max,
+            min_contacts=1,
         )
         if integrate and abs(velocity) < v_max:
             self.state["servo_integral"] = integral  # no wind-up while saturated

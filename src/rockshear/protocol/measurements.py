@@ -46,12 +46,21 @@ def wall_contact_stiffness(sim, wall):
     return float(np.sum(k_particle * k_wall / (k_particle + k_wall)))
 
 
-def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity):
+def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity, min_contacts=0):
     """Velocity along the wall's outward direction that removes ``gain`` of the stress error
     (Pa, measured minus target) in one servo interval if the specimen were rigid:
     v = gain A e / (K dt_servo), K the stiffness of the wall's contacts (PFC's servo).
-    A wall touching nothing comes towards the specimen at the largest velocity."""
+
+    With ``min_contacts`` K is at least that many particle contacts on the wall: a wall
+    touching nothing (or one particle) then approaches at the speed that would build ``gain``
+    of the error on its first contact in one interval (at k = 1e9 N/m a plunge at the largest
+    velocity adds hundreds of kPa per interval). Without, a wall touching nothing comes
+    towards the specimen at the largest velocity."""
     stiffness = wall_contact_stiffness(sim, wall)
+    if min_contacts:
+        k_particle = float(sim.spheres.normal_stiffness.max())
+        k_wall = float(sim.walls.normal_stiffness[wall])
+        stiffness = max(stiffness, min_contacts * k_particle * k_wall / (k_particle + k_wall))
     if stiffness == 0.0:
         return -max_velocity
     velocity = gain * area * stress_error / (stiffness * interval)

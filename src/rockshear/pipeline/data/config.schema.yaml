@@ -143,9 +143,9 @@ properties:
       consolidation_stress_tolerance: {type: number, exclusiveMinimum: 0, default: 0.01}
       consolidation_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
       consolidation_max_time: {type: number, exclusiveMinimum: 0, default: 1.0, description: "s"}
-      servo_gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.3}
-      servo_integral_time: {type: number, exclusiveMinimum: 0, default: 0.002, description: "s"}
-      servo_interval_steps: {type: integer, minimum: 1, default: 10}
+      servo_gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "fraction of the error removed per interval on a rigid specimen (1 oscillates: the plate acts one step after it measures)"}
+      servo_integral_time: {type: number, exclusiveMinimum: 0, default: 0.0002, description: "s"}
+      servo_interval_steps: {type: integer, minimum: 1, default: 1, description: "steps between servo updates (the stress error a dilating specimen builds per interval grows with sqrt(k): 10 steps let it swing 0-75 kPa at k = 1e8)"}
       servo_max_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "m/s"}
       checkpoint_minutes: {type: number, exclusiveMinimum: 0, default: 5.0}
       quality_gates:
