@@ -3,7 +3,7 @@
 # analysis, figures, vtk. `snakemake --report results/report.html` collects the results.
 from snakemake.utils import min_version
 
-min_version("8.0")
+min_version("9.0")  # the extras ask for snakemake>=9
 
 
 configfile: "config/config.yaml"
