@@ -1,6 +1,7 @@
 # Config validation, the campaign's target lists and config slices: Python helpers only.
 import os
 import sys
+import importlib.resources
 
 from snakemake.logging import logger
 
@@ -93,10 +94,17 @@ TABLES = "results/tables"
 
 
 def shipped_file(path):
-    """A path from the config: in the working directory, else shipped with the workflow."""
+    """A path from the config: in the working directory, else shipped with the workflow,
+    else (the study's laboratory file) shipped with the installed package."""
     if os.path.isabs(path) or os.path.exists(path):
         return path
-    return os.path.join(workflow.basedir, path)
+    beside = os.path.join(workflow.basedir, path)
+    packaged = (
+        importlib.resources.files("rockshear.analysis")
+        / "data"
+        / os.path.basename(path)
+    )
+    return beside if os.path.exists(beside) or not packaged.is_file() else str(packaged)
 
 
 def lab_inputs(wildcards=None):

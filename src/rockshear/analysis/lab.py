@@ -4,6 +4,9 @@ The study publishes fitted envelopes only (eq. 1, tau_f = a sigma_n^b in kPa) an
 the maximum compression and the critical shear strain per gradation
 (``resources/lab/study_2014.yaml``). A user may add measured curves as a CSV (format in
 ``resources/lab/README.md``); they then replace the fitted values everywhere.
+
+The study's file ships inside the package too (``STUDY_REFERENCE``), so that an installed
+wheel finds it without a checkout.
 """
 
 import csv
@@ -16,6 +19,17 @@ import xarray as xr
 import yaml
 
 from .strength import dilation, fit_power_law, peak_strength
+
+# the package's copy of resources/lab/study_2014.yaml (a test keeps the two identical)
+STUDY_REFERENCE = Path(__file__).resolve().parent / "data" / "study_2014.yaml"
+
+
+def study_reference_path(path=None):
+    """``path`` if it exists, else the shipped study file when ``path`` names it (or is None):
+    a config's default ``resources/lab/study_2014.yaml`` works outside a checkout."""
+    if path is not None and (Path(path).exists() or Path(path).name != STUDY_REFERENCE.name):
+        return Path(path)
+    return STUDY_REFERENCE
 
 CURVE_COLUMNS = {
     "gradation": str,
@@ -50,9 +64,9 @@ class LabReference:
         return row["a"] * stress ** row["b"]
 
 
-def read_study_reference(path):
-    """The study's fitted values (kind: fitted)."""
-    with open(path) as f:
+def read_study_reference(path=None):
+    """The study's fitted values (kind: fitted); ``path`` None: the shipped study file."""
+    with open(study_reference_path(path)) as f:
         data = yaml.safe_load(f)
     envelopes = pd.DataFrame(
         [
