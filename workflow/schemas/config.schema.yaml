@@ -1,1 +1,1 @@
-../../src/rockshear/data/config.schema.yaml
+../../src/rockshear/pipeline/data/config.schema.yaml
