@@ -79,6 +79,7 @@ def gather(runs, dims, grid):
     series = {name: np.full((*shape, len(grid)), np.nan) for name in SERIES.values()}
     scalars = {name: np.full(shape, np.nan) for name in SCALARS}
     files = np.full(shape, "", dtype=object)
+    quality = np.full(shape, "", dtype=object)  # "": no such run
     units, long_names = {}, {}
     run_attrs = []
     for labels, path in runs:
@@ -92,6 +93,7 @@ def gather(runs, dims, grid):
             for name, value in run_scalars(ds).items():
                 scalars[name][index] = value
             run_attrs.append(dict(ds.attrs))
+            quality[index] = str(ds.attrs.get("quality", "unknown: written before quality gates"))
         files[index] = str(Path(path))
     all_dims = (*dims, "shear_strain")
     data = {
@@ -101,6 +103,11 @@ def gather(runs, dims, grid):
     for name, values in scalars.items():
         data[name] = (dims, values, {"units": SCALARS[name][0], "long_name": SCALARS[name][1]})
     data["run_file"] = (dims, files.astype(str), {"long_name": "run file (snapshots live there)"})
+    data["quality"] = (
+        dims,
+        quality.astype(str),
+        {"long_name": 'quality gates of the run: "passed" or "failed: <reasons>"'},
+    )
     ds = xr.Dataset(data)
     ds = ds.assign_coords({d: coords[d] for d in dims})
     ds = ds.assign_coords(shear_strain=("shear_strain", grid))
@@ -144,3 +151,18 @@ _COORDINATE_ATTRS = {
     "replicate": ("1", "replicate (specimen seed)"),
     "stiffness": ("N/m", "particle normal and shear stiffness"),
 }
+
+
+def with_quality(table, ds, exclude_failed=False):
+    """A per-run table (columns named after ``ds``'s run dims, normal_stress as
+    normal_stress_kpa) with each run's ``quality``; ``exclude_failed`` drops the runs whose
+    quality is not "passed" (config ``analysis.exclude_failed``)."""
+    if "quality" not in ds:
+        return table.assign(quality="unknown: dataset without quality")
+    frame = ds["quality"].to_dataframe().reset_index()
+    frame = frame.rename(columns={"normal_stress": "normal_stress_kpa"})
+    keys = [c for c in frame.columns if c != "quality" and c in table.columns]
+    out = table.merge(frame[[*keys, "quality"]], on=keys, how="left")
+    if exclude_failed:
+        out = out[out["quality"] == "passed"].reset_index(drop=True)
+    return out
