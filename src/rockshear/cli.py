@@ -11,7 +11,7 @@ import argparse
 import sys
 
 from .dem.engine import SimulationError
-from .errors import QualityError
+from .errors import OutputError, QualityError
 
 
 def _positive_int(text):
@@ -35,6 +35,7 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="rockshear", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     sub = parser.add_subparsers(dest="command", required=True)
 
     specimen = sub.add_parser("specimen", help="generate a specimen (clumps in the shear box)")
@@ -42,6 +43,7 @@ def build_parser():
     specimen.add_argument("--gradation", required=True, help="gradation name, e.g. A")
     specimen.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     specimen.add_argument("-o", "--output", required=True, help="specimen netCDF file")
+    specimen.add_argument("--overwrite", action="store_true", help="replace an existing output")
 
     shear = sub.add_parser("shear", help="consolidate and shear a specimen")
     shear.add_argument("specimen", help="specimen netCDF file")
@@ -51,6 +53,7 @@ def build_parser():
         "--stiffness", type=_positive_float, default=None, help="particle kn = ks, N/m"
     )
     shear.add_argument("-o", "--output", required=True, help="run netCDF file")
+    shear.add_argument("--overwrite", action="store_true", help="replace an existing output")
     shear.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     shear.add_argument(
         "--strict",
@@ -140,7 +143,7 @@ def _run(args):
             raise ValueError(
                 f"--gradation: unknown {args.gradation!r}; allowed: {sorted(config['gradations'])}"
             )
-        make_specimen(config, args.gradation, args.seed, args.output)
+        make_specimen(config, args.gradation, args.seed, args.output, overwrite=args.overwrite)
     elif args.command == "shear":
         from .runs import run_direct_shear
 
@@ -153,6 +156,7 @@ def _run(args):
             args.output,
             args.resume,
             strict=args.strict,
+            overwrite=args.overwrite,
         )
     return 0
 
@@ -161,7 +165,9 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return _run(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, OutputError) as error:
+        if args.debug:
+            raise
         # bad input: one line naming the option, no traceback
         print(f"rockshear {args.command}: error: {error}", file=sys.stderr)
         return 2
@@ -173,6 +179,15 @@ def main(argv=None):
         return 1
     except KeyboardInterrupt:
         return 130
+    except Exception as error:  # anything else: one line, the traceback with --debug
+        if args.debug:
+            raise
+        print(
+            f"rockshear {args.command}: error: {type(error).__name__}: {error} "
+            "(--debug shows the traceback)",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

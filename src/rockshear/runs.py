@@ -3,6 +3,7 @@ file, with progress on stderr, checkpoints and resume. Physics stays in `protoco
 
 import hashlib
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .dem.cache import drop_stale_cache
-from .errors import QualityError
+from .errors import OutputError, QualityError
 from .pipeline import stages
 from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
@@ -60,7 +61,27 @@ class Progress:
         self.stream.flush()
 
 
-def make_specimen(config, gradation, seed, output, stream=None):
+def check_output(output, inputs=(), overwrite=False):
+    """Refuse, before any simulation, an output that is an input (always), that exists
+    (unless ``overwrite``) or whose folder cannot be written."""
+    output = Path(output)
+    for given in inputs:
+        if Path(given).exists() and output.resolve() == Path(given).resolve():
+            raise OutputError(f"-o: {output} is the input file {given}; choose another output")
+    if output.exists() and not overwrite:
+        raise OutputError(f"-o: {output} exists; pass --overwrite to replace it")
+    folder = output.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".{output.name}.probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise OutputError(f"-o: cannot write in {folder}: {error.strerror}") from None
+
+
+def make_specimen(config, gradation, seed, output, stream=None, overwrite=False):
+    check_output(output, overwrite=overwrite)
     drop_stale_cache()
     progress = Progress(f"specimen {gradation} seed {seed}", stream)
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
@@ -102,12 +123,15 @@ def run_direct_shear(
     stream=None,
     interrupt_after_checkpoints=None,
     strict=False,
+    overwrite=False,
 ):
     """Consolidate and shear one specimen; write the run file atomically.
 
     With ``resume`` a checkpoint next to the output (``OUTPUT.checkpoint.npz``) is continued;
     the result equals an uninterrupted run bit for bit.
     """
+    # a resumed run replaces nothing finished: its output does not exist yet
+    check_output(output, [specimen_path], overwrite=overwrite)
     drop_stale_cache()
     specimen = io.read_specimen(specimen_path)
     output = Path(output)

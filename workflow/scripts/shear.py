@@ -33,7 +33,14 @@ def main(
         with open(selected_stiffness) as f:
             stiffness = float(yaml.safe_load(f)["stiffness"])
     return run_direct_shear(
-        config, specimen, normal_stress_kpa, float(stiffness), output, resume=True, stream=stream
+        config,
+        specimen,
+        normal_stress_kpa,
+        float(stiffness),
+        output,
+        resume=True,
+        stream=stream,
+        overwrite=True,  # Snakemake removes outputs it reruns; a leftover is replaced
     )
 
 

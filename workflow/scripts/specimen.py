@@ -16,7 +16,7 @@ def main(part, gradation, seed, output, stream=None):
         config_from_specimen_slice(part),
         check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
     )
-    return make_specimen(config, gradation, int(seed), output, stream)
+    return make_specimen(config, gradation, int(seed), output, stream, overwrite=True)
 
 
 if "snakemake" in globals():
