@@ -9,6 +9,7 @@ import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import matplotlib
 
@@ -20,7 +21,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from rockshear.analysis import geometry
-from rockshear.export.vtk import export_vtk
+from rockshear.export.vtk import export_vtk, read_polydata, spheres_polydata
 from rockshear.figures import particles
 
 
@@ -130,12 +131,29 @@ def vtk_dir(tiny_run_file, tmp_path_factory):
 
 
 def _piece(path):
-    root = ET.parse(path).getroot()
+    """(piece counts, {name: array}) with the points as "Points"; cell data under
+    "cell:<name>"."""
+    vtp = read_polydata(path)
+    arrays = {"Points": vtp["points"], **vtp["point_data"]}
+    arrays.update({f"cell:{name}": values for name, values in vtp["cell_data"].items()})
+    return vtp["counts"], arrays
+
+
+def test_vtk_files_hold_their_arrays_as_appended_raw_binary(run, vtk_dir, tmp_path):
+    out, _ = vtk_dir
+    data = (out / "spheres_0000.vtp").read_bytes()
+    header = data.partition(b'<AppendedData encoding="raw">')[0].decode()
+    assert 'header_type="UInt64"' in header and 'format="ascii"' not in header
+    assert header.count('format="appended"') == header.count("<DataArray")
+    root = ET.fromstring(header + "</VTKFile>")  # the header alone is well-formed XML
     assert root.get("type") == "PolyData"
-    piece = root.find("PolyData/Piece")
-    for array in root.iter("DataArray"):  # every array holds a whole number of tuples
-        assert len(array.text.split()) % int(array.get("NumberOfComponents")) == 0
-    return piece, {a.get("Name"): a for a in root.iter("DataArray")}
+    # the readable form holds the same numbers
+    (tmp_path / "a.vtp").write_bytes(spheres_polydata(run, 0, encoding="ascii"))
+    _, ascii_arrays = _piece(tmp_path / "a.vtp")
+    _, binary_arrays = _piece(out / "spheres_0000.vtp")
+    assert set(ascii_arrays) == set(binary_arrays)
+    for name, values in binary_arrays.items():
+        np.testing.assert_allclose(ascii_arrays[name], values, rtol=1e-8, err_msg=name)
 
 
 def test_vtk_spheres_have_one_point_per_member_sphere_with_its_radius(run, vtk_dir):
@@ -143,13 +161,25 @@ def test_vtk_spheres_have_one_point_per_member_sphere_with_its_radius(run, vtk_d
     for k in range(run.sizes["snapshot"]):
         piece, arrays = _piece(out / f"spheres_{k:04d}.vtp")
         n = run.sizes["sphere"]
-        assert int(piece.get("NumberOfPoints")) == n and int(piece.get("NumberOfVerts")) == n
-        radius = np.array(arrays["radius"].text.split(), float)
-        np.testing.assert_allclose(radius, run["sphere_radius"].values, rtol=1e-8)
-        points = np.array(arrays["Points"].text.split(), float).reshape(-1, 3)
-        np.testing.assert_allclose(points, geometry.sphere_centres(run, k), rtol=1e-8)
-        assert len(arrays["displacement"].text.split()) == 3 * n
+        assert piece["NumberOfPoints"] == n and piece["NumberOfVerts"] == n
+        np.testing.assert_allclose(arrays["radius"], run["sphere_radius"].values, rtol=1e-12)
+        np.testing.assert_allclose(arrays["Points"], geometry.sphere_centres(run, k), rtol=1e-12)
+        assert arrays["displacement"].shape == (n, 3)
         assert {"body_id", "layer"} <= set(arrays)
+
+
+def test_vtk_spheres_carry_their_clump_orientation_and_velocity_when_snapshotted(run, vtk_dir):
+    out, _ = vtk_dir
+    _, arrays = _piece(out / "spheres_0001.vtp")
+    body = run["sphere_body"].values
+    np.testing.assert_array_equal(arrays["orientation"], run["body_quaternion"].values[1][body])
+    np.testing.assert_allclose(np.linalg.norm(arrays["major_axis"], axis=1), 1.0, rtol=1e-12)
+    assert "velocity" not in arrays  # the run's snapshots hold no velocities
+    moving = run.assign(body_velocity=run["body_displacement"] * 0.0 + 0.01)
+    path = out.parent / "velocity.vtp"
+    path.write_bytes(spheres_polydata(moving, 1))
+    _, velocity = _piece(path)
+    np.testing.assert_allclose(velocity["velocity"], 0.01)
 
 
 def test_vtk_force_lines_are_the_particle_particle_contacts(run, vtk_dir):
@@ -157,13 +187,19 @@ def test_vtk_force_lines_are_the_particle_particle_contacts(run, vtk_dir):
     for k in range(run.sizes["snapshot"]):
         piece, arrays = _piece(out / f"contacts_{k:04d}.vtp")
         pairs = geometry.particle_contacts(geometry.contacts_at(run, k))
-        assert int(piece.get("NumberOfLines")) == pairs.sizes["contact"]
-        assert int(piece.get("NumberOfPoints")) == run.sizes["body"]
-        force = np.array(arrays["normal_force"].text.split(), float)
-        np.testing.assert_allclose(force, pairs["contact_normal_force"].values, rtol=1e-8)
-        assert len(arrays["force"].text.split()) == 3 * pairs.sizes["contact"]
+        n = pairs.sizes["contact"]
+        assert piece["NumberOfLines"] == n and piece["NumberOfPoints"] == 2 * n
+        force = pairs["contact_normal_force"].values
+        np.testing.assert_allclose(arrays["normal_force"], np.repeat(force, 2), rtol=1e-12)
+        np.testing.assert_allclose(arrays["cell:normal_force"], force, rtol=1e-12)
+        assert arrays["cell:force"].shape == (n, 3)
+        # each line joins the centroids of its two bodies
+        ends = arrays["Points"].reshape(n, 2, 3)
+        centroid = run["body_position"].values[k]
+        np.testing.assert_allclose(ends[:, 0], centroid[pairs["contact_body1"].values])
+        np.testing.assert_allclose(ends[:, 1], centroid[pairs["contact_body2"].values])
     piece, _ = _piece(out / "box_0000.vtp")
-    assert int(piece.get("NumberOfPolys")) == 12
+    assert piece["NumberOfPolys"] == 12
 
 
 def test_pvd_collections_list_every_snapshot_at_its_shear_strain(run, vtk_dir):
@@ -259,3 +295,18 @@ def test_layer_colours_differ_in_grey_from_every_other_layer():
     gaps = np.abs(grey[:, None] - grey[None, :])[~np.eye(6, dtype=bool)]
     assert gaps.min() > 0.05
     assert np.all(np.abs(np.diff(grey)) > 0.2)  # neighbouring layers contrast strongly
+
+
+def test_paraview_script_uses_the_files_and_arrays_the_export_writes(run, vtk_dir):
+    script = Path(__file__).resolve().parents[2] / "examples" / "paraview_snapshot.py"
+    source = script.read_text()
+    compile(source, str(script), "exec")  # pvpython's own Python runs it: check it parses
+    out, _ = vtk_dir
+    _, spheres = _piece(out / "spheres_0000.vtp")
+    _, contacts = _piece(out / "contacts_0000.vtp")
+    for name in re.findall(r'"POINTS", "(\w+)"', source):
+        if name != "No":
+            assert name in spheres or name in contacts, name
+    for collection_file in re.findall(r'"(\w+\.pvd)"', source):
+        assert (out / collection_file).is_file(), collection_file
+    assert 'VaryRadius = "By Scalar"' in source and 'GlyphType="Sphere"' in source
