@@ -31,6 +31,7 @@ def study_reference_path(path=None):
         return Path(path)
     return STUDY_REFERENCE
 
+
 CURVE_COLUMNS = {
     "gradation": str,
     "normal_stress_kpa": float,
