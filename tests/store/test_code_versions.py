@@ -53,7 +53,7 @@ def test_a_template_data_edit_changes_the_engine_version(package):
 
 def test_analysis_edits_change_the_analysis_version_only(package):
     engine, analysis = engine_version(package), analysis_version(package)
-    _edit(package / "figures" / "curves.py", "def gray(k, n):", "def gray(k, n, unused=0):")
+    _edit(package / "figures" / "curves.py", "def colour(k, n):", "def colour(k, n, unused=0):")
     assert analysis_version(package) != analysis
     assert engine_version(package) == engine
 
