@@ -3,7 +3,8 @@ and beyond a corner.
 
 The force of an overlap delta = r - d (d the distance from the centre to the nearest point q)
 is K delta along (x - q) / d, with K the series stiffness of sphere and wall; a centre behind
-the wall plane does not touch (walls are one-sided).
+the face does not touch (walls are one-sided over their face), while an edge is touched from
+either side of the plane.
 """
 
 import numpy as np
@@ -70,9 +71,35 @@ def test_a_centre_behind_the_wall_plane_does_not_touch():
     assert len(forces) == 0
 
 
-def test_a_sphere_beyond_the_edge_out_of_reach_does_not_touch():
-    _, forces = force_on_sphere_at(HALF_U + 0.009, 0.0, 0.006)  # d = 0.0108 > r
-    assert len(forces) == 0
+@pytest.mark.parametrize("height", [0.003, 0.0, -0.003])
+def test_an_edge_is_touched_from_either_side_of_the_plane(height):
+    """Beyond the edge the nearest point is on the edge, whatever side of the plane the
+    centre is on: K delta along (x - q) / d."""
+    x, forces = force_on_sphere_at(HALF_U + 0.006, 0.0, height)
+    q = nearest_point(x)
+    distance = np.linalg.norm(x - q)
+    expected = series_stiffness(1e8, 1e9) * (RADIUS - distance) * (x - q) / distance
+    assert len(forces) == 1
+    np.testing.assert_allclose(forces[0], expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
+def test_a_sphere_bouncing_off_an_edge_across_the_plane_conserves_energy():
+    """No damping, no friction: a sphere hits a plate's edge while its centre crosses the
+    plate's plane (the contact lasts about pi sqrt(m / K) = 35 us, the centre moves down 35 um
+    meanwhile). Kinetic + strain energy are kept through the bounce; a contact dropped at the
+    crossing while loaded would lose its strain energy at once."""
+    z0 = 1e-5
+    scene = Scene((-0.1,) * 3, (0.1,) * 3)
+    scene.add_wall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), HALF_U, HALF_V)
+    scene.add_sphere((HALF_U + np.sqrt(RADIUS**2 - z0**2), 0.0, z0), RADIUS, RHO)
+    sim = Simulation(scene, gravity=(0.0, 0.0, 0.0), local_damping=0.0)
+    sim.bodies.velocity[0] = (-0.1, 0.0, -1.0)  # into the edge and down across the plane
+    start = sim.energy()["kinetic_translational"]
+    sim.run(int(1e-4 / sim.dt))
+    assert sim.bodies.position[0, 2] < -5e-5  # crossed the plane
+    assert sim.bodies.velocity[0, 0] > 0.09  # bounced off the edge
+    end = sim.energy()
+    assert end["kinetic_translational"] + end["strain"] == pytest.approx(start, rel=1e-3)
 
 
 coordinate = st.floats(-0.06, 0.06, allow_nan=False)

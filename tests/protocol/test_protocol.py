@@ -81,12 +81,6 @@ def test_servo_holds_the_normal_stress_during_shearing(tiny_run_file):
     assert sigma.std() < 0.10 * target
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a loaded sphere-wall contact vanishes at the opening between the boxes at 2 % "
-    "strain in the grown miniature specimen (wall contacts 101 -> 90, 0.02 J lost); the box "
-    "is to be fixed (issue 14, late peaks)",
-)
 def test_energy_balance_of_the_shear_run_closes_within_1_percent(tiny_run_file):
     ds = xr.open_dataset(tiny_run_file)
     assert np.abs(ds["energy_balance_error"].values).max() < 0.01

@@ -381,7 +381,10 @@ def wall_contact_geometry(c, axis_u, axis_v, normal, half_u, half_v, k, px, py, 
 def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, accumulators):
     """Forces of every listed sphere-wall pair, and the loads and work of each wall.
 
-    Walls are one-sided: a sphere whose centre is behind the wall plane does not touch it.
+    Walls are one-sided over their face: a sphere whose centre is behind the face does not
+    touch it. Beyond an edge the wall is touched at its edge from either side (a sphere beside
+    the edge of a plate, its centre a little below the plate's plane, still presses on the
+    edge: dropping that contact would release its strain energy at once).
     Returns the first contact whose overlap is excessive, or -1. Arrays are bound to local
     names before the loop, as in sphere_sphere_forces.
     """
@@ -422,7 +425,7 @@ def sphere_wall_forces(bodies, spheres, walls, contacts, n_contacts, params, acc
         r = radius[s]
         ks = contact_ks[k]
         # "|" on purpose: numba turns an "or" chain into branches
-        if (height <= 0.0) | (distance >= r):
+        if (distance <= 0.0) | (distance >= r):  # over the face, distance is the height
             if _was_touching(normal_force, dashpot_force, fs, k):
                 friction_work += _open_contact(fs, force, normal_force, k, ks)
                 viscous_work += _dashpot_work(

@@ -144,11 +144,11 @@ def strain_energy(spheres, walls, pairs, n_pairs, wall_contacts, n_wall_contacts
     c, u, v, normal = walls.centre, walls.axis_u, walls.axis_v, walls.normal
     for k in range(n_wall_contacts):
         s, w = wall_contacts.sphere[k], wall_contacts.wall[k]
-        height, distance, _, _, _ = wall_contact_geometry(
+        _, distance, _, _, _ = wall_contact_geometry(
             c, u, v, normal, walls.half_u, walls.half_v, w, x[s, 0], x[s, 1], x[s, 2]
         )
         overlap = spheres.radius[s] - distance
-        if height > 0.0 and overlap > 0.0:
+        if distance > 0.0 and overlap > 0.0:  # as sphere_wall_forces decides contact
             energy += 0.5 * wall_contacts.normal_stiffness[k] * overlap * overlap
         if wall_contacts.normal_force[k] != 0.0:
             fs = wall_contacts.shear_force[k]

@@ -97,7 +97,8 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
 
 @njit(cache=True, error_model="numpy")
 def find_wall_contacts(spheres, walls, skin, capacity):
-    """Sphere-wall candidates (within r + skin, centre on the wall's side), sorted by sphere."""
+    """Sphere-wall candidates (within r + skin of the rectangle; over the face, less than skin
+    behind it), sorted by sphere."""
     x = spheres.position
     m = x.shape[0]
     c, u, v, normal = walls.centre, walls.axis_u, walls.axis_v, walls.normal
@@ -108,13 +109,12 @@ def find_wall_contacts(spheres, walls, skin, capacity):
     for s in range(m):
         sphere_start[s] = min(n, capacity)
         for w in range(c.shape[0]):
-            height, d, _, _, _ = wall_contact_geometry(
+            _, d, _, _, _ = wall_contact_geometry(
                 c, u, v, normal, walls.half_u, walls.half_v, w, x[s, 0], x[s, 1], x[s, 2]
             )
-            if height <= -skin:
-                continue
-            # behind the face d is the (negative) height, which is within the skin here
-            if d < spheres.radius[s] + skin:
+            # over the face d is the height (negative behind it); beyond an edge the distance
+            # to the edge, touched from either side
+            if -skin < d < spheres.radius[s] + skin:
                 if n < capacity:
                     sphere[n] = s
                     wall[n] = w
