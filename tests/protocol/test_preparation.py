@@ -95,3 +95,20 @@ def test_normally_consolidated_specimen_compresses_more_than_a_preloaded_one():
     _hold(preloaded, 20 * sigma, 0.3)
     overconsolidated = _largest_compression(preloaded, sigma)
     assert normal > overconsolidated + 1e-5, (normal, overconsolidated)
+
+
+@pytest.mark.slow
+def test_the_target_porosity_lies_between_the_loosest_and_the_densest_packing():
+    """n_max (a deposit at full friction under 10 kPa) > target > n_min (frictionless at
+    200 kPa): otherwise the target could not be prepared at all with these clumps."""
+    from rockshear.pipeline.config import validate
+    from rockshear.pipeline.stages import config_from_specimen_slice, limit_specimen_slice
+
+    base = tiny_config()
+    porosity = {}
+    for limit in ("loosest", "densest"):
+        part = limit_specimen_slice(base, limit, "T")
+        config = validate(config_from_specimen_slice(part), check_consistency=False)
+        porosity[limit] = generate_specimen(config, "T", 5).metadata["porosity"]
+    target = 1.0 - base["specimen"]["dry_density"] / base["specimen"]["solid_density"]
+    assert porosity["densest"] < target < porosity["loosest"], porosity

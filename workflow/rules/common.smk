@@ -38,6 +38,7 @@ wildcard_constraints:
     seed="[0-9]+",
     stiffness="[0-9.e+-]+",
     method="[a-z_]+",
+    limit="loosest|densest",
 
 
 def specimen_file(gradation, seed):

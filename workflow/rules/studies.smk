@@ -74,3 +74,39 @@ rule preparation_study:
         code_version=ANALYSIS_VERSION,
     script:
         "../scripts/preparation_study.py"
+
+
+use rule specimen as limit_specimen with:
+    output:
+        stages.LIMIT_SPECIMEN,
+    log:
+        stages.log_path(stages.LIMIT_SPECIMEN, "limits"),
+    benchmark:
+        stages.benchmark_path(stages.LIMIT_SPECIMEN, "limits")
+    params:
+        config=lambda w: stages.limit_specimen_slice(config, w.limit, w.gradation),
+        engine_version=ENGINE_VERSION,
+
+
+rule material_limits:
+    input:
+        specimens=[path for _, path in stages.limit_specimens(config)],
+        runs=[path for _, path in stages.critical_state_runs(config)],
+    output:
+        stages.LIMITS_TABLE,
+    log:
+        "logs/studies/material_limits.log",
+    benchmark:
+        "benchmarks/studies/material_limits.tsv"
+    conda:
+        "../envs/rockshear.yaml"
+    threads: 1
+    params:
+        specimen_labels=[labels for labels, _ in stages.limit_specimens(config)],
+        run_labels=[labels for labels, _ in stages.critical_state_runs(config)],
+        target_porosity=1.0
+        - config["specimen"]["dry_density"] / config["specimen"]["solid_density"],
+        band_diameters=config["material_limits"]["shear_zone_diameters"],
+        code_version=ANALYSIS_VERSION,
+    script:
+        "../scripts/material_limits.py"

@@ -21,6 +21,9 @@ SELECTED_STIFFNESS = "results/calibration/selected.yaml"
 PREPARATION_SPECIMEN = "results/preparation/{method}/specimens/{gradation}/seed{seed}.nc"
 PREPARATION_RUN = "results/preparation/{method}/runs/{gradation}/{sigma}kPa/seed{seed}.nc"
 PREPARATION_TABLE = "results/tables/preparation_study.csv"
+LIMIT_SPECIMEN = "results/limits/{limit}/{gradation}/seed{seed}.nc"
+LIMITS_TABLE = "results/tables/material_limits.csv"
+LIMITS = ("loosest", "densest")
 PREPARATION_FIGURE = "results/figures/preparation_study.png"
 
 
@@ -187,6 +190,56 @@ def preparation_specimen_slice(config, method, gradation):
     part = specimen_slice(config, gradation)
     part["specimen"] = {**part["specimen"], "method": method}
     return part
+
+
+def limit_specimen_slice(config, limit, gradation):
+    """The specimen slice of a porosity limit of the clump set (Salot et al. 2009 judge a
+    target against them): ``loosest`` (n_max) a deposit at the particle friction under a
+    10 kPa plate, ``densest`` (n_min) frictionless clumps grown and pressed at 200 kPa."""
+    part = specimen_slice(config, gradation)
+    specimen, contact = dict(part["specimen"]), dict(part["contact"])
+    if limit == "loosest":
+        specimen.update(
+            method="deposit",
+            deposition_friction=contact["friction"],
+            preparation_stress_kpa=20.0,
+            holding_stress_kpa=10.0,
+        )
+    elif limit == "densest":
+        specimen.update(
+            method="radius_expansion",
+            growth_friction=0.0,
+            preparation_stress_kpa=400.0,
+            holding_stress_kpa=200.0,
+        )
+        contact["friction"] = 0.0
+    else:
+        raise ValueError(f"limit: unknown {limit!r}; allowed: {list(LIMITS)}")
+    return {**part, "contact": contact, "specimen": specimen}
+
+
+def limit_specimens(config):
+    """[(labels, path)] of the porosity-limit specimens."""
+    study = config["material_limits"]
+    return [
+        (
+            {"limit": limit, "gradation": g, "replicate": seed},
+            LIMIT_SPECIMEN.format(limit=limit, gradation=g, seed=seed),
+        )
+        for limit in LIMITS
+        for g in study["gradations"]
+        for seed in range(1, study["replicates"] + 1)
+    ]
+
+
+def critical_state_runs(config):
+    """[(labels, path)] of the campaign runs whose shear zone gives n_cs."""
+    sigma = config["material_limits"]["critical_state_stress_kpa"]
+    return [
+        ({"gradation": g, "replicate": seed}, campaign_run_path(g, sigma, seed))
+        for g in config["material_limits"]["gradations"]
+        for seed in replicate_seeds(config, g)
+    ]
 
 
 def _gradations_schema():

@@ -247,11 +247,22 @@ def _deposit(sim, history, box, spec, max_time, window=0.05):
 
 
 def _press(sim, history, servo, box, bound, max_time):
-    """Compaction by the plate at half the bound down to the box height (or the time limit)."""
+    """Compaction by the plate at half the bound down to the box height, or until the
+    deposit stands still under it (the plate moves less than 1e-5 m in 0.05 s with the
+    unbalanced-force ratio below 0.05), or the time limit."""
     stop = sim.time + max_time
+    check = max(1, int(0.05 / (servo.interval_steps * sim.dt)))
+    k = 0
+    last = float(sim.walls.centre[servo.top, 2])
     while sim.time < stop and float(sim.walls.centre[servo.top, 2]) > box.height + 1e-9:
-        largest, plate = history.sample()
+        _, plate = history.sample()
         servo.step(0.5 * bound, plate)
+        k += 1
+        if k % check == 0:
+            height = float(sim.walls.centre[servo.top, 2])
+            if abs(last - height) < 1e-5 and unbalanced_force_ratio(sim) < 0.05:
+                break
+            last = height
     servo.hold()
 
 

@@ -231,6 +231,19 @@ properties:
         minItems: 1
         default: [50, 200]
       replicates: {type: integer, minimum: 1, default: 3}
+  material_limits:
+    description: >
+      the porosity limits of the clump set (`snakemake material_limits`, not part of the
+      default target): n_max, n_min from specimens of seeds 1..replicates, n_cs from the shear
+      zone of the campaign runs at critical_state_stress_kpa
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      gradations: {type: array, items: {type: string}, minItems: 1, default: [A, B, C]}
+      replicates: {type: integer, minimum: 1, default: 1}
+      critical_state_stress_kpa: {type: number, exclusiveMinimum: 0, default: 100.0}
+      shear_zone_diameters: {type: number, exclusiveMinimum: 0, default: 3.0, description: "thickness of the shear zone, in mean parent diameters"}
   campaign:
     type: object
     default: {}

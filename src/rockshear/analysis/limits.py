@@ -1,0 +1,63 @@
+"""The porosity limits of the clump set and where the specimens' porosity sits among them.
+
+n_max (the loosest packing: a deposit at full friction under a light plate) and n_min (the
+densest: frictionless clumps pressed at 200 kPa) come from specimen files; n_cs, the
+critical-state porosity, from the shear zone of a run at large strain. With void ratios
+e = n / (1 - n):
+
+    relative density  D_r = (e_max - e) / (e_max - e_min)
+    state parameter   psi = e - e_cs      (Been & Jefferies: > 0 contracts, < 0 dilates)
+"""
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from .geometry import at_snapshot_time, box_dimensions
+
+
+def void_ratio(porosity):
+    return porosity / (1.0 - porosity)
+
+
+def shear_zone_porosity(run, band_diameters=3.0, snapshot=-1):
+    """Porosity of the horizontal band of ``band_diameters`` mean parent diameters centred
+    on the shear plane, at a snapshot (default the last), over the boxes' overlap
+    L (B - delta). Each clump counts whole where its centroid lies (the band is several
+    diameters thick, so the cut clumps at its faces nearly balance)."""
+    box = box_dimensions(run)
+    diameter = run["parent_diameter"].values
+    thickness = band_diameters * float(diameter.mean())
+    snapshot = snapshot % run.sizes["snapshot"]
+    z = run["body_position"].values[snapshot, :, 2]
+    delta = at_snapshot_time(run, "shear_displacement", snapshot)
+    inside = np.abs(z - 0.5 * box["height"]) < 0.5 * thickness
+    solid = float(np.sum(np.pi / 6.0 * diameter[inside] ** 3))
+    return 1.0 - solid / (box["length"] * (box["width"] - delta) * thickness)
+
+
+def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters):
+    """Per gradation: n_max, n_min, n_cs (means over their files), the target and its
+    relative density and state parameter.
+
+    ``limit_specimens``: [(labels {limit, gradation, replicate}, specimen file)];
+    ``critical_runs``: [(labels {gradation, replicate}, run file)]."""
+    rows = []
+    for labels, path in limit_specimens:
+        with xr.open_dataset(path) as ds:
+            rows.append({**labels, "porosity": float(ds.attrs["porosity"])})
+    for labels, path in critical_runs:
+        with xr.open_dataset(path) as ds:
+            porosity = shear_zone_porosity(ds.load(), band_diameters)
+        rows.append({**labels, "limit": "critical_state", "porosity": porosity})
+    frame = pd.DataFrame(rows)
+    table = frame.pivot_table(index="gradation", columns="limit", values="porosity", aggfunc="mean")
+    table = table.rename(
+        columns={"loosest": "n_max", "densest": "n_min", "critical_state": "n_cs"}
+    ).reset_index()
+    table["n_target"] = target_porosity
+    e, e_max, e_min = (void_ratio(table[c]) for c in ("n_target", "n_max", "n_min"))
+    table["relative_density"] = (e_max - e) / (e_max - e_min)
+    if "n_cs" in table:
+        table["state_parameter"] = e - void_ratio(table["n_cs"])
+    return table
