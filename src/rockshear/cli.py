@@ -8,6 +8,7 @@ rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-no
 """
 
 import argparse
+import math
 import sys
 
 from .dem.engine import SimulationError
@@ -26,6 +27,8 @@ def _positive_float(text):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
     if not value > 0:
         raise argparse.ArgumentTypeError(f"must be positive, got {text}")
     return value
@@ -133,7 +136,7 @@ def _run(args):
             load_config(args.config) if args.config else None,
         )
         return 0
-    from .pipeline.config import load_config
+    from .pipeline.config import check_box_fits, load_config
 
     config = load_config(args.config)
     if args.command == "specimen":
@@ -143,6 +146,7 @@ def _run(args):
             raise ValueError(
                 f"--gradation: unknown {args.gradation!r}; allowed: {sorted(config['gradations'])}"
             )
+        check_box_fits(config, args.gradation, "--gradation")
         make_specimen(config, args.gradation, args.seed, args.output, overwrite=args.overwrite)
     elif args.command == "shear":
         from .runs import run_direct_shear

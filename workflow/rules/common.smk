@@ -5,14 +5,20 @@ import importlib.resources
 
 from snakemake.logging import logger
 
-from rockshear.pipeline.config import validate as validate_config
+from rockshear.pipeline.config import ConfigError, validate as validate_config
 from rockshear.pipeline import resources as job_resources
 from rockshear.pipeline import report_check, stages
 from rockshear.store.provenance import analysis_version, engine_version
 
 # fills the schema's defaults (src/rockshear/pipeline/data/config.schema.yaml) and fails with the key
-# path and the allowed values before any job starts
-validate_config(config)
+# path and the allowed values before any job starts, naming the config file(s) given
+try:
+    validate_config(config)
+except ConfigError as error:
+    raise ConfigError(
+        f"config ({', '.join(map(str, workflow.configfiles))}): "
+        + str(error).removeprefix("config: ")
+    ) from None
 
 # the physics code's version: a change to the engine reruns every simulation, visibly
 ENGINE_VERSION = engine_version()

@@ -2,6 +2,7 @@
 them, and validation errors that name the key and the allowed values."""
 
 import copy
+import math
 import re
 from importlib import resources
 from pathlib import Path
@@ -57,16 +58,103 @@ def _fill_defaults(node, value):
     return value
 
 
+def _types(node):
+    """The JSON types a schema node allows, its oneOf/anyOf branches included."""
+    kinds = node.get("type", [])
+    kinds = {kinds} if isinstance(kinds, str) else set(kinds)
+    for branch in node.get("oneOf", []) + node.get("anyOf", []):
+        kinds |= _types(branch)
+    return kinds
+
+
+def _coerce_numbers(node, value):
+    """Numeric strings where the schema wants a number, as numbers: Snakemake's YAML loader
+    reads ``1e8`` as the string '1e8', the CLI's as 1e8; both must accept the same file."""
+    if isinstance(value, dict):
+        properties = node.get("properties", {})
+        extra = node.get("additionalProperties")
+        for key in value:
+            sub = properties.get(key, extra if isinstance(extra, dict) else None)
+            if sub is not None:
+                value[key] = _coerce_numbers(sub, value[key])
+        return value
+    if isinstance(value, list):
+        items = node.get("items")
+        if isinstance(items, dict):
+            return [_coerce_numbers(items, v) for v in value]
+        return value
+    kinds = _types(node)
+    if isinstance(value, str) and kinds & {"number", "integer"} and "string" not in kinds:
+        try:
+            number = float(value.strip())
+        except ValueError:
+            return value
+        if "number" in kinds:
+            return number
+        if number.is_integer():
+            return int(number)
+    return value
+
+
+def _check_finite(value, path=()):
+    """inf and nan pass every bound of the schema (or fail with a puzzling message)."""
+    if isinstance(value, dict):
+        for key, sub in value.items():
+            _check_finite(sub, (*path, key))
+    elif isinstance(value, list):
+        for k, sub in enumerate(value):
+            _check_finite(sub, (*path, k))
+    elif isinstance(value, float) and not math.isfinite(value):
+        key = ".".join(str(p) for p in path)
+        raise ConfigError(f"config: {key}: {value} is not a finite number")
+
+
 def _describe(error):
     path = ".".join(str(p) for p in error.absolute_path) or "(top level)"
     allowed = ""
-    if "enum" in error.schema:
+    if error.validator == "minItems":
+        allowed = f"; give at least {error.validator_value} value(s)"
+    elif "enum" in error.schema:
         allowed = f"; allowed values: {error.schema['enum']}"
     elif error.validator == "additionalProperties":
         allowed = f"; known keys: {sorted(error.schema.get('properties', {}))}"
     elif "description" in error.schema:
         allowed = f"; expected: {error.schema['description']}"
     return f"config: {path}: {error.message}{allowed}"
+
+
+# the box's length and width hold at least this many of the largest particles
+BOX_TO_DMAX_MIN = 3.0
+# two values of a list closer than this (relative) are one value (labels, folders, runs)
+NEAR_DUPLICATE = 1e-3
+
+
+def check_box_fits(config, gradation, key):
+    """A box too small for the gradation fails in preparation as "high - low < 0"."""
+    box = config["specimen"]["box"]
+    d_max = config["gradations"][gradation]["d_max"]
+    smallest = min(box["length"], box["width"])
+    if smallest < BOX_TO_DMAX_MIN * d_max:
+        raise ConfigError(
+            f"config: specimen.box: length x width {box['length']:g} x {box['width']:g} m is too "
+            f"small for gradation {gradation} of {key} (d_max {d_max:g} m); allowed: length and "
+            f"width >= {BOX_TO_DMAX_MIN:g} x d_max = {BOX_TO_DMAX_MIN * d_max:g} m"
+        )
+
+
+def _check_distinct(values, key):
+    for i, a in enumerate(values):
+        for b in values[:i]:
+            same = a == b
+            if not same and isinstance(a, (int, float)) and isinstance(b, (int, float)):
+                same = abs(a - b) <= NEAR_DUPLICATE * max(abs(a), abs(b))
+            if a == b:
+                raise ConfigError(f"config: {key}: {a!r} is given twice; allowed: distinct values")
+            if same:
+                raise ConfigError(
+                    f"config: {key}: {b!r} and {a!r} are one value (relative difference below "
+                    f"{NEAR_DUPLICATE:g}: same label, same run); allowed: distinct values"
+                )
 
 
 def _check_consistency(config):
@@ -77,6 +165,16 @@ def _check_consistency(config):
                 f"config: gradations.{name}: d_min ({g['d_min']}) must be below "
                 f"d_max ({g['d_max']})"
             )
+    for key, values in (
+        ("test.normal_stresses_kpa", config["test"]["normal_stresses_kpa"]),
+        ("calibration.stiffnesses", config["calibration"]["stiffnesses"]),
+        ("campaign.gradations", config["campaign"]["gradations"]),
+        (
+            "preparation_study.normal_stresses_kpa",
+            config["preparation_study"]["normal_stresses_kpa"],
+        ),
+    ):
+        _check_distinct(values, key)
     known = sorted(config["gradations"])
     for key, names in (
         ("campaign.gradations", config["campaign"]["gradations"]),
@@ -85,6 +183,7 @@ def _check_consistency(config):
         for name in names:
             if name not in config["gradations"]:
                 raise ConfigError(f"config: {key}: unknown gradation {name!r}; allowed: {known}")
+            check_box_fits(config, name, key)
     replicates = config["campaign"]["replicates"]
     if isinstance(replicates, dict):
         needed = sorted(
@@ -131,6 +230,8 @@ def validate(config, check_consistency=True):
         raise ConfigError("config: the file must hold a mapping of keys")
     full = schema()
     _fill_defaults(full, config)
+    _coerce_numbers(full, config)
+    _check_finite(config)
     errors = sorted(
         jsonschema.Draft202012Validator(full).iter_errors(config), key=lambda e: list(e.path)
     )

@@ -209,6 +209,7 @@ properties:
       stiffnesses:
         type: array
         items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
         default: [1.0e7, 5.0e7, 1.0e8, 5.0e8, 1.0e9]
       refine: {type: boolean, default: false, description: "interpolate the chosen stiffness between the two best sweep points (parabola in log k)"}
   preparation_study:
@@ -249,7 +250,7 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      gradations: {type: array, items: {type: string}, default: [A, B, C]}
+      gradations: {type: array, items: {type: string}, minItems: 1, default: [A, B, C]}
       stiffness:
         description: a particle stiffness in N/m, or "calibrated" (the calibration's choice)
         oneOf:
