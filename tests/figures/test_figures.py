@@ -105,7 +105,8 @@ def test_laboratory_compression_marker_only_at_a_stress_the_runs_have(campaign):
     assert lab_markers(campaign)  # 50, 100 and 200 kPa: shown at 200
     low = campaign.sel(normal_stress=[50.0, 100.0])
     assert lab_markers(low) == []
-    assert "not shown" in curves.fig06_vertical_displacement(low, reference).get_suptitle()
+    title = curves.fig06_vertical_displacement(low, reference).get_suptitle()
+    assert "not shown" in " ".join(title.split())  # wrapped to the figure's width
 
 
 def test_dem_against_laboratory_figure_has_an_overall_title(campaign):
@@ -126,3 +127,4 @@ def test_fast_shearing_is_stamped_a_smoke_test(campaign):
         assert notes.mark_smoke_test(figure, notes.largest_inertial_number(ds)) is stamped
         texts = " ".join(t.get_text() for t in figure.texts)
         assert ("smoke test, not results" in texts) is stamped
+        assert ("inertial number 0.0042 > 0.001" in figure.get_supxlabel()) is stamped

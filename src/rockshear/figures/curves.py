@@ -5,6 +5,8 @@ series apart, so the figures survive grayscale print. Each function returns a Fi
 rule scripts write the files.
 """
 
+import textwrap
+
 import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
@@ -19,6 +21,11 @@ def colour(k, n):
     """Series k of n: cividis from dark blue to a yellow-grey light enough to tell apart and
     dark enough to print (its grey level rises with k)."""
     return mpl.colormaps["cividis"](0.8 * k / max(n - 1, 1))
+
+
+def _suptitle(fig, text, fontsize="medium"):
+    """An overall title wrapped to the figure's width (a one-panel figure is narrow)."""
+    fig.suptitle(textwrap.fill(text, max(30, int(11 * fig.get_figwidth()))), fontsize=fontsize)
 
 
 def _panels(n, width=4.0, height=3.2, rows=1, sharey=True):
@@ -92,12 +99,12 @@ def fig06_vertical_displacement(campaign, reference):
         ax.legend(fontsize="x-small")
     shown = lab[np.isin(lab["normal_stress_kpa"], campaign["normal_stress"].values)]
     quoted = ", ".join(f"{sn:g}" for sn in sorted(lab["normal_stress_kpa"].unique()))
-    fig.suptitle(
+    _suptitle(
+        fig,
         f"x: laboratory maximum compression at the critical strain ({reference.kind})"
         if len(shown)
         else f"laboratory maximum compression quoted at {quoted} kPa only: "
         "none of these runs' stresses, so not shown",
-        fontsize="medium",
     )
     return fig
 
@@ -272,8 +279,10 @@ def fig12_dem_vs_lab(campaign, reference):
             ax.set_ylabel("shear stress (kPa)")
             ax.grid(alpha=0.3)
     axes[0, -1].legend(fontsize="x-small")
-    fig.suptitle(
+    _suptitle(
+        fig,
         "DEM against the laboratory: shear stress against shear strain "
-        f"(laboratory: {reference.kind})"
+        f"(laboratory: {reference.kind})",
+        fontsize="large",
     )
     return fig

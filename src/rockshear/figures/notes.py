@@ -42,13 +42,9 @@ def mark_smoke_test(fig, inertial_number, limit=QUASI_STATIC_LIMIT):
         alpha=0.25,
         zorder=10,
     )
-    fig.text(
-        0.005,
-        0.005,
-        f"{SMOKE_TEST}: inertial number {inertial_number:.2g} > {limit:g} (not quasi-static)",
-        ha="left",
-        va="bottom",
-        fontsize=7,
-        color="0.2",
-    )
+    note = f"{SMOKE_TEST}: inertial number {inertial_number:.2g} > {limit:g} (not quasi-static)"
+    if fig.get_supxlabel():  # the figure has its own: keep it, put the note in a corner
+        fig.text(0.005, 0.005, note, ha="left", va="bottom", fontsize=7, color="0.2")
+    else:  # a figure-wide x label: constrained layout keeps room for it below the axes
+        fig.supxlabel(note, fontsize=7, color="0.2")
     return True
