@@ -345,3 +345,19 @@ def test_power_law_finding_through_two_stresses_is_not_tested():
     table = findings(strength, fits, dil, None, ref, ["A"]).set_index("finding")
     verdict = table.loc["strength envelope is a power law tau = a sn^b (R^2 >= 0.95)", "verdict"]
     assert verdict == "not tested (fewer than 3 normal stresses)"
+
+
+def test_size_findings_of_a_single_gradation_are_not_tested():
+    strength = strength_of({"A": 5.2}, {"A": 0.757})
+    ref = read_study_reference(STUDY)
+    fits = analysis.envelope_fits(strength, ref, 50)
+    dil = strength[["gradation", "normal_stress_kpa", "replicate"]].copy()
+    dil["max_compression_mm"] = 0.5
+    dil["critical_shear_strain"] = 0.01
+    dil["final_vertical_displacement_mm"] = 1.0
+    table = findings(strength, fits, dil, None, ref, ["A", "B", "C"]).set_index("finding")
+    sized = [f for f in table.index if "particle size" in f]
+    assert len(sized) == 4
+    for finding in sized:
+        assert table.loc[finding, "verdict"].startswith("not tested (one gradation"), finding
+    assert table.loc["shear strength grows with normal stress", "verdict"] == "holds"

@@ -15,6 +15,7 @@ import pandas as pd
 from .strength import apparent_friction_angle
 
 MIN_STRESSES_FOR_POWER_LAW = 3
+ONE_GRADATION = "not tested (one gradation: a size effect needs two)"
 
 
 def _distinct_stresses(dem_fits, strength):
@@ -126,13 +127,14 @@ def findings(strength, fits, dilation, calibration, reference, gradation_order):
     )
     add(
         "shear strength grows with particle size",
-        [_increasing(v) for _, v in by_sn.values()],
+        [_increasing(v) for _, v in by_sn.values() if len(v) > 1],
         "; ".join(f"{sn:g} kPa: {_format(x, v, 'kPa')}" for sn, (x, v) in by_sn.items()),
         "eq. 1: "
         + "; ".join(
             f"{sn:g} kPa: " + ", ".join(f"{reference.peak_strength_kpa(g, sn):.0f}" for g in sizes)
             for sn in by_sn
         ),
+        untested=ONE_GRADATION,
     )
     _friction_angle_findings(add, mean, sizes, reference)
     _dilation_findings(add, dilation, sizes, reference)
@@ -169,12 +171,13 @@ def _friction_angle_findings(add, mean, sizes, reference):
     lab_falls = [_decreasing([lab_angle[g][k] for g in sizes]) for k in range(len(stresses))]
     add(
         "apparent friction angle falls with particle size (the study's text)",
-        [_decreasing(v) for _, v in by_sn.values()],
+        [_decreasing(v) for _, v in by_sn.values() if len(v) > 1],
         "; ".join(f"{sn:g} kPa: {_format(x, v, 'deg', '{:.1f}')}" for sn, (x, v) in by_sn.items()),
         f"eq. 1 itself: falls with size at {sum(lab_falls)} of {len(lab_falls)} stresses "
         "(the study's text and its eq. 1 disagree)"
         if not all(lab_falls)
         else "eq. 1 agrees",
+        untested=ONE_GRADATION,
     )
 
 
@@ -214,16 +217,18 @@ def _dilation_findings(add, dilation, sizes, reference):
     sn = mean["normal_stress_kpa"].max()
     add(
         f"compression grows with particle size (at {sn:g} kPa)",
-        [_increasing(top["max_compression_mm"])],
+        [_increasing(top["max_compression_mm"])] if len(top) > 1 else [],
         _format(list(top.index), top["max_compression_mm"], "mm", "{:.2f}"),
         _format(sizes, lab["max_compression_mm"], "mm", "{:.2f}")
         + f" at {lab['normal_stress_kpa'].iloc[0]:g} kPa ({reference.kind})",
+        untested=ONE_GRADATION,
     )
     add(
         f"critical shear strain grows with particle size (at {sn:g} kPa)",
-        [_increasing(top["critical_shear_strain"])],
+        [_increasing(top["critical_shear_strain"])] if len(top) > 1 else [],
         _format(list(top.index), 100 * top["critical_shear_strain"], "%", "{:.1f}"),
         _format(sizes, 100 * lab["critical_shear_strain"], "%", "{:.1f}"),
+        untested=ONE_GRADATION,
     )
 
 
