@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .dem.cache import drop_stale_cache
-from .errors import OutputError, QualityError
+from .errors import InputError, OutputError, QualityError
 from .pipeline import stages
 from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
 from .protocol.specimen import generate_specimen
@@ -80,6 +80,28 @@ def check_output(output, inputs=(), overwrite=False):
         raise OutputError(f"-o: cannot write in {folder}: {error.strerror}") from None
 
 
+def check_specimen_box(config, specimen, path):
+    """Refuse a specimen made in another box than the config's specimen.box: its clumps
+    would sit in the wrong walls (porosity 0.9, no shear stress), and the run exit 0."""
+    try:
+        made = json.loads(specimen.metadata["config"])["specimen"]["box"]
+    except (KeyError, TypeError, ValueError):
+        return  # a file from before the slice was recorded: nothing to compare
+    box = config["specimen"]["box"]
+
+    def text(b):
+        return (
+            f"{b['length']:g} x {b['width']:g} x {b['height']:g} m, wing_length "
+            f"{b['wing_length']:g} m"
+        )
+
+    if any(not np.isclose(made.get(k, np.nan), v, rtol=1e-9, atol=0) for k, v in box.items()):
+        raise InputError(
+            f"SPECIMEN: {path} was made in a box of {text(made)}, but the config's "
+            f"specimen.box is {text(box)}; shear it with the config it was made with (--config)"
+        )
+
+
 def make_specimen(config, gradation, seed, output, stream=None, overwrite=False):
     check_output(output, overwrite=overwrite)
     drop_stale_cache()
@@ -134,6 +156,7 @@ def run_direct_shear(
     check_output(output, [specimen_path], overwrite=overwrite)
     drop_stale_cache()
     specimen = io.read_specimen(specimen_path)
+    check_specimen_box(config, specimen, specimen_path)
     output = Path(output)
     test = DirectShearTest(specimen, config, normal_stress_kpa * 1e3, stiffness)
     label = f"shear {specimen.gradation} {normal_stress_kpa:g} kPa k={stiffness:g}"

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..errors import InputError
 from .files import write_atomically_with, write_text_atomically
 from .provenance import provenance
 from .specimen import Specimen
@@ -104,12 +105,49 @@ def specimen_dataset(specimen: Specimen, config_slice):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+SPECIMEN_VARIABLES = (
+    "position",
+    "template_orientation",
+    "template",
+    "parent_diameter",
+    "mass",
+    "member_template",
+    "member_centre",
+    "member_radius",
+    "template_name",
+)
+SPECIMEN_ATTRIBUTES = ("gradation", "seed", "top_plate_z")
+EXPECTED_SPECIMEN = "expected a specimen file written by `rockshear specimen`"
+
+
+def _open_specimen(path):
+    """The file's Dataset, or InputError naming it: truncated, not netCDF, not a specimen."""
+    try:
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+    except (OSError, ValueError, RuntimeError) as error:
+        reason = getattr(error, "strerror", None) or str(error).split("\n")[0]
+        what = (
+            "is not a netCDF file"
+            if "backends" in reason
+            else f"cannot be read as netCDF ({reason}: truncated or damaged?)"
+        )
+        raise InputError(f"SPECIMEN: {path} {what}; {EXPECTED_SPECIMEN}") from None
+    missing = [n for n in SPECIMEN_VARIABLES if n not in ds.variables]
+    missing += [n for n in SPECIMEN_ATTRIBUTES if n not in ds.attrs]
+    if missing:
+        kind = "a run file of `rockshear shear`" if "shear_stress" in ds else "not a specimen"
+        raise InputError(
+            f"SPECIMEN: {path} is {kind} (no {', '.join(missing[:3])}); {EXPECTED_SPECIMEN}"
+        )
+    return ds
+
+
 def read_specimen(path):
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"SPECIMEN: file not found: {path}")
-    with xr.open_dataset(path) as ds:
-        ds = ds.load()
+    ds = _open_specimen(path)
     names = [str(n) for n in ds["template_name"].values]
     member_template = ds["member_template"].values
     rows = np.column_stack([ds["member_centre"].values, ds["member_radius"].values])
