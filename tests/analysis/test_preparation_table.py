@@ -44,3 +44,22 @@ def test_cell_carries_eq1_and_the_laboratory_compression_at_200_kpa_only():
 def test_one_replicate_has_no_spread():
     cell = preparation_table(rows([400.0]), read_study_reference(STUDY)).iloc[0]
     assert np.isnan(cell["peak_kpa_sd"]) and np.isnan(cell["peak_kpa_ci95"])
+
+
+def test_the_calibrated_density_is_the_sweep_point_nearest_the_laboratory_compression():
+    frame = pd.DataFrame(
+        {
+            "dry_density": [1500.0, 1500.0, 1400.0, 1400.0, 1300.0, 1300.0],
+            "replicate": [1, 2] * 3,
+            "porosity": [0.434, 0.434, 0.472, 0.472, 0.51, 0.51],
+            "max_compression_mm": [0.0, 0.1, 1.5, 2.3, 3.5, 4.5],
+            "peak_kpa": 400.0,
+            "final_dilation_mm": 20.0,
+        }
+    )
+    from rockshear.analysis.preparation import select_density
+
+    table, choice = select_density(frame, 2.01)
+    assert choice["dry_density"] == 1400.0  # mean 1.9 mm: 0.11 from 2.01, against 1.96, 1.99
+    assert table.set_index("dry_density").loc[1300.0, "max_compression_mm"] == pytest.approx(4.0)
+    assert "departure from the study" in choice["label"]

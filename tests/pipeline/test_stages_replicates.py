@@ -30,3 +30,38 @@ def test_replicates_missing_a_campaign_gradation_are_refused_naming_it():
         ConfigError, match=r"campaign.replicates: no count for gradation\(s\) \['B'\]"
     ):
         validate({"campaign": {"replicates": {"A": 2, "C": 5}}})
+
+
+def test_a_calibrated_density_makes_the_specimens_wait_for_the_preparation_calibration(
+    tmp_path,
+):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "config.yaml").write_text(
+        "specimen: {dry_density: calibrated}\ncampaign: {gradations: [C]}\n"
+    )
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "snakemake",
+            "specimens",
+            "-n",
+            "--quiet",
+            "rules",
+            "--snakefile",
+            str(root / "Snakefile"),
+            "--directory",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    plan = out.stdout + out.stderr
+    assert "calibrate_preparation" in plan and "density_run" in plan

@@ -45,6 +45,7 @@ wildcard_constraints:
     stiffness="[0-9.e+-]+",
     method="[a-z_]+",
     limit="loosest|densest",
+    density="[0-9.]+",
 
 
 def specimen_file(gradation, seed):
@@ -73,6 +74,14 @@ def campaign_stiffness_input(wildcards):
 def campaign_stiffness():
     value = config["campaign"]["stiffness"]
     return "calibrated" if value == "calibrated" else float(value)
+
+
+def calibrated_density_input(wildcards):
+    """With specimen.dry_density 'calibrated' the specimens wait for the preparation
+    calibration's choice."""
+    if config["specimen"]["dry_density"] == "calibrated":
+        return stages.CALIBRATED_DENSITY
+    return []
 
 
 def specimen_slice(wildcards):

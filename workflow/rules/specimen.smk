@@ -1,4 +1,6 @@
 rule specimen:
+    input:
+        calibrated_density=calibrated_density_input,
     output:
         stages.SPECIMEN,
     log:

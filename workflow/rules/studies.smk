@@ -105,8 +105,62 @@ rule material_limits:
         specimen_labels=[labels for labels, _ in stages.limit_specimens(config)],
         run_labels=[labels for labels, _ in stages.critical_state_runs(config)],
         target_porosity=1.0
-        - config["specimen"]["dry_density"] / config["specimen"]["solid_density"],
+        - stages.nominal_dry_density(config) / config["specimen"]["solid_density"],
         band_diameters=config["material_limits"]["shear_zone_diameters"],
         code_version=ANALYSIS_VERSION,
     script:
         "../scripts/material_limits.py"
+
+
+# the calibrated preparation: a labelled departure from the study's density
+use rule specimen as density_specimen with:
+    input:
+        calibrated_density=[],
+    output:
+        stages.DENSITY_SPECIMEN,
+    log:
+        stages.log_path(stages.DENSITY_SPECIMEN, "preparation_calibration"),
+    benchmark:
+        stages.benchmark_path(stages.DENSITY_SPECIMEN, "preparation_calibration")
+    params:
+        config=lambda w: stages.density_specimen_slice(config, float(w.density)),
+        engine_version=ENGINE_VERSION,
+
+
+use rule campaign_run as density_run with:
+    input:
+        specimen=stages.DENSITY_SPECIMEN,
+    output:
+        stages.DENSITY_RUN,
+    log:
+        stages.log_path(stages.DENSITY_RUN, "preparation_calibration"),
+    benchmark:
+        stages.benchmark_path(stages.DENSITY_RUN, "preparation_calibration")
+    params:
+        config=stages.shear_slice(config),
+        stiffness=config["contact"]["stiffness"],
+        normal_stress_kpa=config["preparation_calibration"]["normal_stress_kpa"],
+        engine_version=ENGINE_VERSION,
+
+
+rule calibrate_preparation:
+    input:
+        runs=[path for _, path in stages.density_runs(config)],
+        study=lab_inputs()["study"],
+    output:
+        table=stages.DENSITY_TABLE,
+        selected=stages.CALIBRATED_DENSITY,
+    log:
+        "logs/studies/calibrate_preparation.log",
+    benchmark:
+        "benchmarks/studies/calibrate_preparation.tsv"
+    conda:
+        "../envs/rockshear.yaml"
+    threads: 1
+    params:
+        labels=[labels for labels, _ in stages.density_runs(config)],
+        sweep=config["preparation_calibration"],
+        options=stages.analysis_slice(config),
+        code_version=ANALYSIS_VERSION,
+    script:
+        "../scripts/preparation_choice.py"

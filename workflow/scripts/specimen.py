@@ -5,21 +5,36 @@ Outside Snakemake: ``rockshear specimen`` does the same from a whole config file
 
 import sys
 
+import yaml
+
 from rockshear.pipeline.config import validate
 from rockshear.pipeline.stages import config_from_specimen_slice
 from rockshear.runs import make_specimen
 
 
-def main(part, gradation, seed, output, stream=None):
-    """``part``: the specimen slice (stages.specimen_slice)."""
+def main(part, gradation, seed, output, stream=None, calibrated_density=None):
+    """``part``: the specimen slice (stages.specimen_slice); with ``specimen.dry_density:
+    calibrated`` the density is read from ``calibrated_density`` (the preparation
+    calibration's choice)."""
     config = validate(
         config_from_specimen_slice(part),
         check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
     )
+    if config["specimen"]["dry_density"] == "calibrated":
+        with open(calibrated_density) as f:
+            config["specimen"]["dry_density"] = float(yaml.safe_load(f)["dry_density"])
+        config["specimen"]["density_source"] = f"calibrated ({calibrated_density})"
     return make_specimen(config, gradation, int(seed), output, stream, overwrite=True)
 
 
 if "snakemake" in globals():
     sm = snakemake  # noqa: F821 (snakemake global)
     sys.stderr = open(sm.log[0], "w", buffering=1)
-    main(sm.params.config, sm.wildcards.gradation, sm.wildcards.seed, sm.output[0], sys.stderr)
+    main(
+        sm.params.config,
+        sm.wildcards.gradation,
+        sm.wildcards.seed,
+        sm.output[0],
+        sys.stderr,
+        getattr(sm.input, "calibrated_density", None) or None,
+    )

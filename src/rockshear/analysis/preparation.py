@@ -92,3 +92,33 @@ def gather_rows(runs, smoothing_records, box_width):
         with xr.open_dataset(path) as ds:
             rows.append({**labels, **run_row(ds.load(), smoothing_records, box_width)})
     return pd.DataFrame(rows)
+
+
+def select_density(rows, laboratory_compression_mm):
+    """The preparation calibration: per swept dry density the replicate means of porosity
+    and largest compression, and the density whose mean compression is nearest the
+    laboratory's (the absolute difference in mm is the criterion). Returns (table, choice)."""
+    table = (
+        rows.groupby("dry_density")
+        .agg(
+            replicates=("replicate", "size"),
+            porosity=("porosity", "mean"),
+            max_compression_mm=("max_compression_mm", "mean"),
+            max_compression_mm_sd=("max_compression_mm", "std"),
+            peak_kpa=("peak_kpa", "mean"),
+            final_dilation_mm=("final_dilation_mm", "mean"),
+        )
+        .reset_index()
+    )
+    table["laboratory_max_compression_mm"] = laboratory_compression_mm
+    table["compression_error_mm"] = table["max_compression_mm"] - laboratory_compression_mm
+    best = table.loc[table["compression_error_mm"].abs().idxmin()]
+    choice = {
+        "dry_density": float(best["dry_density"]),
+        "porosity": float(best["porosity"]),
+        "max_compression_mm": float(best["max_compression_mm"]),
+        "laboratory_max_compression_mm": float(laboratory_compression_mm),
+        "criterion": "nearest mean largest compression to the laboratory's (sweep point)",
+        "label": "calibrated preparation: a departure from the study's 1500 kg/m3",
+    }
+    return table, choice

@@ -58,6 +58,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import stages
+
 DEFAULT_THROUGHPUT = {"shear": 3.0e6, "specimen": 1.5e6}  # clump-steps per second, one core
 STARTUP_S = 30.0  # interpreter + job start + a cold numba compile
 WARM_STARTUP_S = 2.0  # the part of a benchmark's s that is not stepping (warm numba cache)
@@ -92,7 +94,7 @@ def particle_count(config, gradation):
     """Expected number of clumps in a specimen of ``gradation`` (a name in the config)."""
     specimen = config["specimen"]
     box = specimen["box"]
-    target_mass = specimen["dry_density"] * box["length"] * box["width"] * box["height"]
+    target_mass = stages.nominal_dry_density(config) * box["length"] * box["width"] * box["height"]
     mean_mass = (
         specimen["solid_density"]
         * math.pi
@@ -141,11 +143,12 @@ def campaign_stiffness(config):
 
 def job_size(config, kind, wildcards):
     """(clump count, steps) of a job: kind 'specimen', 'campaign' or 'calibration'."""
+    # jobs of the preparation calibration carry no gradation wildcard: theirs is the sweep's
+    gradation = getattr(wildcards, "gradation", config["preparation_calibration"]["gradation"])
     if kind == "specimen":
-        gradation = wildcards.gradation
         return particle_count(config, gradation), specimen_steps(config, gradation)
     if kind == "campaign":
-        gradation, stiffness = wildcards.gradation, campaign_stiffness(config)
+        stiffness = campaign_stiffness(config)
     elif kind == "calibration":
         gradation, stiffness = config["calibration"]["gradation"], float(wildcards.stiffness)
     else:

@@ -21,6 +21,10 @@ SELECTED_STIFFNESS = "results/calibration/selected.yaml"
 PREPARATION_SPECIMEN = "results/preparation/{method}/specimens/{gradation}/seed{seed}.nc"
 PREPARATION_RUN = "results/preparation/{method}/runs/{gradation}/{sigma}kPa/seed{seed}.nc"
 PREPARATION_TABLE = "results/tables/preparation_study.csv"
+DENSITY_SPECIMEN = "results/preparation_calibration/specimens/rho{density}/seed{seed}.nc"
+DENSITY_RUN = "results/preparation_calibration/runs/rho{density}/seed{seed}.nc"
+DENSITY_TABLE = "results/tables/preparation_calibration.csv"
+CALIBRATED_DENSITY = "results/calibration/preparation.yaml"
 LIMIT_SPECIMEN = "results/limits/{limit}/{gradation}/seed{seed}.nc"
 LIMITS_TABLE = "results/tables/material_limits.csv"
 LIMITS = ("loosest", "densest")
@@ -190,6 +194,46 @@ def preparation_specimen_slice(config, method, gradation):
     part = specimen_slice(config, gradation)
     part["specimen"] = {**part["specimen"], "method": method}
     return part
+
+
+def density_label(value):
+    return f"{float(value):g}"
+
+
+def density_specimen_slice(config, density):
+    """A specimen slice of the preparation calibration: its gradation, method and density."""
+    sweep = config["preparation_calibration"]
+    part = specimen_slice(config, sweep["gradation"])
+    part["specimen"] = {
+        **part["specimen"],
+        "dry_density": float(density),
+        "method": sweep["method"],
+    }
+    return part
+
+
+def density_runs(config):
+    """[(labels {dry_density, replicate}, run path)] of the preparation calibration."""
+    sweep = config["preparation_calibration"]
+    return [
+        (
+            {"dry_density": float(density_label(rho)), "replicate": seed},
+            DENSITY_RUN.format(density=density_label(rho), seed=seed),
+        )
+        for rho in sweep["dry_densities"]
+        for seed in range(1, sweep["replicates"] + 1)
+    ]
+
+
+def nominal_dry_density(config):
+    """The dry density to plan with (kg/m3): the number given, or with "calibrated" the
+    study's default (the calibrated value is known only once its sweep has run)."""
+    value = config["specimen"]["dry_density"]
+    return (
+        float(schema()["properties"]["specimen"]["properties"]["dry_density"]["default"])
+        if value == "calibrated"
+        else float(value)
+    )
 
 
 def limit_specimen_slice(config, limit, gradation):

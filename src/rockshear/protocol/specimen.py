@@ -469,6 +469,7 @@ def generate_specimen(config, gradation, seed, progress=None):
         specimen_mass=float(mass.sum()),
         bulk_density=bulk_density,
         target_dry_density=spec["dry_density"],
+        dry_density_source=spec["density_source"],
         porosity=porosity,
         target_porosity=target_porosity,
         porosity_error=porosity - target_porosity,

@@ -36,7 +36,20 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      dry_density: {type: number, exclusiveMinimum: 0, default: 1500.0, description: "kg/m3"}
+      dry_density:
+        description: >
+          kg/m3 (the study's 1500), or "calibrated": the density that the preparation
+          calibration (`snakemake calibrate_preparation`) chose against the laboratory's
+          compression, read from results/calibration/preparation.yaml and recorded in every
+          specimen as a calibrated departure from the study
+        oneOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {const: calibrated}
+        default: 1500.0
+      density_source:
+        description: where dry_density came from (set by the workflow for a calibrated density)
+        type: string
+        default: study
       solid_density: {type: number, exclusiveMinimum: 0, default: 2650.0, description: "kg/m3"}
       distribution: {enum: [gaussian, uniform], default: gaussian}
       diameter_std_fraction:
@@ -232,6 +245,25 @@ properties:
         minItems: 1
         default: [50, 200]
       replicates: {type: integer, minimum: 1, default: 3}
+  preparation_calibration:
+    description: >
+      the sweep of `snakemake calibrate_preparation` (a labelled departure from the study's
+      density): specimens at each dry density prepared by friction reduction, sheared at
+      normal_stress_kpa; the density whose mean largest compression is nearest the
+      laboratory's is chosen
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      gradation: {type: string, default: C}
+      normal_stress_kpa: {type: number, exclusiveMinimum: 0, default: 200.0}
+      dry_densities:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        default: [1500.0, 1450.0, 1400.0, 1350.0]
+      method: {enum: [radius_expansion, friction_reduction, deposit], default: friction_reduction}
+      replicates: {type: integer, minimum: 1, default: 2}
   material_limits:
     description: >
       the porosity limits of the clump set (`snakemake material_limits`, not part of the
