@@ -13,7 +13,14 @@ import numpy as np
 from .dem.cache import drop_stale_cache
 from .errors import InputError, OutputError, QualityError
 from .pipeline import stages
-from .protocol.direct_shear import RECORDED, Checkpointer, DirectShearTest, Interrupted
+from .protocol.direct_shear import (
+    RECORDED,
+    Checkpointer,
+    CorruptCheckpoint,
+    DirectShearTest,
+    Interrupted,
+    read_checkpoint,
+)
 from .protocol.specimen import generate_specimen
 from .store import io
 from .store.provenance import engine_version
@@ -80,6 +87,117 @@ def check_output(output, inputs=(), overwrite=False):
         raise OutputError(f"-o: cannot write in {folder}: {error.strerror}") from None
 
 
+MIB = 1024 * 1024
+
+
+def expected_run_bytes(config, specimen):
+    """About the size of a run file and its checkpoint, uncompressed (an upper bound of the
+    netCDF file): the records, and per snapshot each clump's pose and ~8 contacts; the tiny
+    campaign's 91 clumps: 0.3 MB of run file, 0.9 MB of checkpoint."""
+    t = config["test"]
+    records = int(t["max_shear_strain"] / t["output_interval_strain"]) + 2
+    bodies = len(specimen.mass)
+    spheres = int(sum(len(specimen.template_members[k]) for k in specimen.template))
+    snapshot = bodies * (10 * 8 + 8 * (3 * 8 * 4 + 3 * 8))
+    run = records * len(RECORDED) * 8 + len(t["snapshot_strains"]) * snapshot + spheres * 48
+    # the checkpoint holds as much, and the engine's state: ~3 kB per sphere (contact lists)
+    return 2 * run + 4096 * spheres
+
+
+def check_free_space(output, needed):
+    """Refuse, before simulating, a folder without room for the expected output."""
+    folder = Path(output).parent
+    try:
+        stat = os.statvfs(folder)
+    except OSError:
+        return
+    free = stat.f_bavail * stat.f_frsize
+    needed = needed + MIB  # and a margin: logs, the lock, metadata
+    if free < needed:
+        raise OutputError(
+            f"-o: no space left on device: {folder} has {free / MIB:.2f} MB free, the run "
+            f"needs about {needed / MIB:.1f} MB"
+        )
+
+
+class OutputLock:
+    """``OUTPUT.lock``, created exclusively and holding the writer's pid: a second writer of
+    the same output is refused and told the first one's pid; a lock whose process is gone
+    (a killed run) is taken over with a warning. Removed at the end, also on failure."""
+
+    def __init__(self, output, warn=None):
+        output = Path(output)
+        self.output = output
+        self.path = output.with_name(output.name + ".lock")
+        self.warn = warn or (lambda message: print(f"warning: {message}", file=sys.stderr))
+        self.held = False
+
+    @staticmethod
+    def _alive(pid):
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True  # another user's process
+        return True
+
+    def _holder(self, path=None):
+        try:
+            return int((path or self.path).read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            return None
+
+    def __enter__(self):
+        for _ in range(5):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                pid = self._holder()
+                if pid is None:  # being written this instant, or empty: look again
+                    time.sleep(0.2)
+                    pid = self._holder()
+                if pid is not None and pid != os.getpid() and self._alive(pid):
+                    raise OutputError(
+                        f"-o: {self.output} is being written by process {pid} (lock "
+                        f"{self.path}); wait for it to finish"
+                    ) from None
+                # stale: moved aside (atomic), unless another process took it over meanwhile
+                aside = self.path.with_name(f"{self.path.name}.stale-{os.getpid()}")
+                try:
+                    os.replace(self.path, aside)
+                except FileNotFoundError:
+                    continue
+                taken = self._holder(aside)
+                if taken != pid:
+                    os.replace(aside, self.path)  # a live writer's lock: put it back
+                    continue
+                aside.unlink(missing_ok=True)
+                self.warn(f"stale lock {self.path} of process {pid} (not running) taken over")
+                continue
+            except OSError as error:
+                raise OutputError(
+                    f"-o: cannot create the lock {self.path}: {error.strerror}"
+                ) from None
+            try:
+                with os.fdopen(fd, "w") as f:
+                    f.write(f"{os.getpid()}\n")
+            except OSError as error:
+                self.path.unlink(missing_ok=True)
+                raise OutputError(
+                    f"-o: cannot write the lock {self.path}: {error.strerror}"
+                ) from None
+            self.held = True
+            return self
+        raise OutputError(f"-o: cannot take the lock {self.path}: it keeps changing hands")
+
+    def __exit__(self, *exc):
+        if self.held and self._holder() == os.getpid():
+            self.path.unlink(missing_ok=True)
+        self.held = False
+        return False
+
+
 def check_specimen_box(config, specimen, path):
     """Refuse a specimen made in another box than the config's specimen.box: its clumps
     would sit in the wrong walls (porosity 0.9, no shear stress), and the run exit 0."""
@@ -104,8 +222,14 @@ def check_specimen_box(config, specimen, path):
 
 def make_specimen(config, gradation, seed, output, stream=None, overwrite=False):
     check_output(output, overwrite=overwrite)
-    drop_stale_cache()
+    check_free_space(output, 0)  # a specimen file is small: the margin
     progress = Progress(f"specimen {gradation} seed {seed}", stream)
+    with OutputLock(output, lambda message: progress.say(f"warning: {message}")):
+        return _make_specimen(config, gradation, seed, output, progress)
+
+
+def _make_specimen(config, gradation, seed, output, progress):
+    drop_stale_cache()
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
     dataset = io.specimen_dataset(specimen, stages.specimen_slice(config, gradation))
     io.write_atomically(dataset, output)
@@ -157,26 +281,71 @@ def run_direct_shear(
     drop_stale_cache()
     specimen = io.read_specimen(specimen_path)
     check_specimen_box(config, specimen, specimen_path)
-    output = Path(output)
-    test = DirectShearTest(specimen, config, normal_stress_kpa * 1e3, stiffness)
+    check_free_space(output, expected_run_bytes(config, specimen))
     label = f"shear {specimen.gradation} {normal_stress_kpa:g} kPa k={stiffness:g}"
     progress = _ShearProgress(label, stream)
+    with OutputLock(output, lambda message: progress.say(f"warning: {message}")):
+        return _shear(
+            config,
+            specimen,
+            specimen_path,
+            normal_stress_kpa,
+            stiffness,
+            Path(output),
+            resume,
+            progress,
+            interrupt_after_checkpoints,
+            strict,
+        )
+
+
+def _resumable(checkpoint_path, progress):
+    """The checkpoint's arrays, or None: a corrupt one is reported and set aside."""
+    try:
+        return read_checkpoint(checkpoint_path)
+    except CorruptCheckpoint as error:
+        aside = checkpoint_path.with_name(checkpoint_path.name + ".corrupt")
+        os.replace(checkpoint_path, aside)
+        progress.say(
+            f"warning: checkpoint {checkpoint_path} is corrupt ({error}); moved to {aside}, "
+            "starting from the beginning"
+        )
+        return None
+
+
+def _shear(
+    config,
+    specimen,
+    specimen_path,
+    normal_stress_kpa,
+    stiffness,
+    output,
+    resume,
+    progress,
+    interrupt_after_checkpoints,
+    strict,
+):
+    test = DirectShearTest(specimen, config, normal_stress_kpa * 1e3, stiffness)
     progress.sim = test.sim
     checkpoint_path = output.with_name(output.name + ".checkpoint.npz")
     checkpointer = Checkpointer(
-        checkpoint_path, config["test"]["checkpoint_minutes"], interrupt_after_checkpoints
+        checkpoint_path,
+        config["test"]["checkpoint_minutes"],
+        interrupt_after_checkpoints,
+        warn=lambda message: progress.say(f"warning: {message}"),
     )
     key = run_key(config, specimen, normal_stress_kpa, stiffness)
     test.state["run_key"] = key
-    if resume and checkpoint_path.exists():
-        with np.load(checkpoint_path) as arrays:
-            saved = json.loads(str(arrays["test.state"])).get("run_key")
-            if saved == key:
-                test.restore(dict(arrays))
-                progress.say(f"resumed from {checkpoint_path} at step {test.sim.step}")
-            else:
-                progress.say(f"{checkpoint_path} belongs to other parameters: starting afresh")
-    elif resume:
+    found = resume and checkpoint_path.exists()
+    arrays = _resumable(checkpoint_path, progress) if found else None
+    if arrays is not None:
+        saved = json.loads(str(arrays["test.state"])).get("run_key")
+        if saved == key:
+            test.restore(arrays)
+            progress.say(f"resumed from {checkpoint_path} at step {test.sim.step}")
+        else:
+            progress.say(f"{checkpoint_path} belongs to other parameters: starting afresh")
+    elif resume and not found:
         progress.say(f"no checkpoint at {checkpoint_path}: starting from the beginning")
     progress.say(
         f"dt = {test.sim.dt:.3g} s, inertial number {test.inertial_number:.2g}, "
@@ -196,8 +365,7 @@ def run_direct_shear(
         progress.started = time.monotonic()
         test.shear(progress, checkpoint=checkpointer)
     except KeyboardInterrupt:
-        if test.state["phase"] == "shearing":
-            checkpointer.write(test)
+        if test.state["phase"] == "shearing" and checkpointer.write(test):
             progress.say("interrupted: checkpoint written, continue with --resume")
         raise
     except Interrupted as stop:

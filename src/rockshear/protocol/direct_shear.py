@@ -23,8 +23,10 @@ I = (v / h) d_mean sqrt(rho_s / sigma_n); above 1e-3 the run warns that it is no
 quasi-static.
 """
 
+import hashlib
 import json
 import math
+import os
 import time
 from pathlib import Path
 
@@ -455,15 +457,51 @@ class DirectShearTest:
             self.snapshots.append(snap)
 
 
-class Checkpointer:
-    """Writes the run's checkpoint every ``minutes`` of wall time (atomically)."""
+class CorruptCheckpoint(Exception):
+    """A checkpoint file that cannot be read or whose checksum does not match."""
 
-    def __init__(self, path, minutes, interrupt_after=None):
+
+def _checksum(arrays):
+    """sha256 over every array's name, dtype, shape and bytes (in name order)."""
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        value = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}:{value.dtype.str}:{value.shape};".encode())
+        digest.update(value.tobytes())
+    return digest.hexdigest()
+
+
+def read_checkpoint(path):
+    """The arrays of a checkpoint written by Checkpointer, checksum verified; raises
+    CorruptCheckpoint (truncated, not a checkpoint, bytes changed)."""
+    try:
+        with np.load(path) as npz:
+            arrays = {name: npz[name] for name in npz.files}
+        saved = str(arrays.pop("checksum"))
+        json.loads(str(arrays["test.state"]))
+    except Exception as error:  # zipfile, pickle, KeyError, JSON: all mean "unreadable"
+        raise CorruptCheckpoint(f"unreadable: {type(error).__name__}: {error}") from None
+    if _checksum(arrays) != saved:
+        raise CorruptCheckpoint("checksum mismatch")
+    return arrays
+
+
+_save = np.savez  # tests replace it to make a checkpoint write fail
+
+
+class Checkpointer:
+    """Writes the run's checkpoint every ``minutes`` of wall time: atomically (a temporary
+    file, then a rename), with a checksum inside; a write that fails is warned about and the
+    run goes on (``warn``)."""
+
+    def __init__(self, path, minutes, interrupt_after=None, warn=None):
         self.path = Path(path)
         self.interval = 60.0 * minutes
         self.last = time.monotonic()
         self.interrupt_after = interrupt_after  # tests: stop after this many checkpoints
         self.written = 0
+        self.failed = 0
+        self.warn = warn or (lambda message: None)
 
     def __call__(self, test):
         if time.monotonic() - self.last < self.interval:
@@ -473,8 +511,23 @@ class Checkpointer:
             raise Interrupted(f"stopped after checkpoint {self.written} at step {test.sim.step}")
 
     def write(self, test):
+        """True when the checkpoint was written; a failure leaves the previous one."""
         tmp = self.path.with_name(self.path.name + ".tmp.npz")
-        np.savez(tmp, **test.checkpoint_arrays())
-        tmp.replace(self.path)
+        self.last = time.monotonic()  # a failed write is tried again an interval later
+        try:
+            arrays = test.checkpoint_arrays()
+            arrays["checksum"] = np.array(_checksum(arrays))
+            with open(tmp, "wb") as f:
+                _save(f, **arrays)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, self.path)
+        except OSError as error:
+            tmp.unlink(missing_ok=True)
+            self.failed += 1
+            self.warn(
+                f"checkpoint not written ({error.strerror or error}: {self.path}); the run goes on"
+            )
+            return False
         self.written += 1
-        self.last = time.monotonic()
+        return True
