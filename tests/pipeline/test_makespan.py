@@ -1,12 +1,20 @@
 """The makespan tool against schedules computed by hand."""
 
+from pathlib import Path
+
 import pytest
 
 from rockshear.cli import main as cli_main
+from rockshear.pipeline import stages
+from rockshear.pipeline.config import load_config, validate
 from rockshear.pipeline.makespan import (
+    CALIBRATION_CHOICE,
+    RATE_STUDY,
     Job,
     campaign_jobs,
     critical_path,
+    job_kind,
+    job_template,
     list_schedule,
     lower_bound,
     read_benchmarks,
@@ -111,7 +119,8 @@ def test_dependencies_from_the_benchmark_paths(campaign):
 
 def test_calibration_gradation_and_calibrated_stiffness(campaign):
     write_benchmark(campaign, "specimen/A/seed1", 10)
-    jobs = {j.name: j for j in campaign_jobs(read_benchmarks(campaign), "A", calibrated=True)}
+    config = validate({"calibration": {"gradation": "A"}, "campaign": {"stiffness": "calibrated"}})
+    jobs = {j.name: j for j in campaign_jobs(read_benchmarks(campaign), config)}
     assert jobs["calibration/k1e8/50kPa/seed1"].deps == ("specimen/A/seed1",)
     assert jobs["campaign/A/50kPa/seed1"].deps == ("specimen/A/seed1", "aggregate/calibration")
 
@@ -137,3 +146,95 @@ def test_cli_prints_the_tables(campaign, capsys):
 def test_cli_reports_a_missing_folder(tmp_path, capsys):
     assert cli_main(["makespan", str(tmp_path / "nothing")]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+# --- the job graph from the stages' templates, against the stages' own path lists ---------
+ROOT = Path(__file__).resolve().parents[2]
+STUDY = load_config(ROOT / "config" / "config.yaml")
+
+
+def benchmark_name(kind, output):
+    """The job name the rule of ``kind`` gives the job writing ``output``."""
+    return job_template(kind).format(**stages.template_wildcards(stages.JOBS[kind][0], output))
+
+
+def every_job(config):
+    """{job name: (kind, output)} of every simulation the stages' path lists name."""
+    outputs = {
+        "specimen": stages.all_specimens(config),
+        "campaign": [p for _, p in stages.campaign_runs(config)],
+        "calibration": [p for _, p in stages.calibration_runs(config)],
+        "preparation_run": [p for _, p in stages.preparation_runs(config)],
+        "density_run": [p for _, p in stages.density_runs(config)],
+        "limit_specimen": [p for _, p in stages.limit_specimens(config)],
+    }
+    outputs["preparation_specimen"] = sorted(
+        {
+            stages.PREPARATION_SPECIMEN.format(
+                **stages.template_wildcards(stages.PREPARATION_RUN, p)
+            )
+            for p in outputs["preparation_run"]
+        }
+    )
+    outputs["density_specimen"] = sorted(
+        {
+            stages.DENSITY_SPECIMEN.format(**stages.template_wildcards(stages.DENSITY_RUN, p))
+            for p in outputs["density_run"]
+        }
+    )
+    return {benchmark_name(k, p): (k, p) for k, paths in outputs.items() for p in paths}
+
+
+def test_every_simulation_of_the_stages_is_read_back_as_its_kind():
+    jobs = every_job(STUDY)
+    for name, (kind, _) in jobs.items():
+        assert job_kind(name)[0] == kind, name
+    assert {kind for kind, _ in jobs.values()} == set(stages.JOBS)
+
+
+def test_a_run_needs_the_specimen_its_rule_shears():
+    jobs = every_job(STUDY)
+    times = {name: 1.0 for name in jobs} | {name: 1.0 for name in stages.GATHERS}
+    graph = {job.name: job for job in campaign_jobs(times, STUDY)}
+    for labels, path in stages.campaign_runs(STUDY):
+        specimen = stages.specimen_path(labels["gradation"], labels["replicate"])
+        assert graph[benchmark_name("campaign", path)].deps == (
+            benchmark_name("specimen", specimen),
+        )
+    for labels, path in stages.calibration_runs(STUDY):
+        specimen = stages.specimen_path(STUDY["calibration"]["gradation"], labels["replicate"])
+        assert graph[benchmark_name("calibration", path)].deps == (
+            benchmark_name("specimen", specimen),
+        )
+    for labels, path in stages.preparation_runs(STUDY):
+        specimen = stages.PREPARATION_SPECIMEN.format(
+            method=labels["method"], gradation=labels["gradation"], seed=labels["replicate"]
+        )
+        assert graph[benchmark_name("preparation_run", path)].deps == (
+            benchmark_name("preparation_specimen", specimen),
+        )
+    # each gathering job waits for what its rule's input lists
+    gathered = {
+        "aggregate/campaign": [p for _, p in stages.campaign_runs(STUDY)],
+        "aggregate/calibration": [p for _, p in stages.calibration_runs(STUDY)],
+        "studies/preparation_study": [p for _, p in stages.preparation_runs(STUDY)],
+        "studies/calibrate_preparation": [p for _, p in stages.density_runs(STUDY)],
+        "studies/material_limits": [p for _, p in stages.limit_specimens(STUDY)]
+        + [p for _, p in stages.critical_state_runs(STUDY)],
+    }
+    for name, outputs in gathered.items():
+        needed = {n for n, (_, output) in jobs.items() if output in outputs}
+        assert len(needed) == len(set(outputs)), name  # every input is a job read back
+        assert needed == set(graph[name].deps), name
+
+
+def test_the_rules_write_the_benchmarks_the_tool_reads():
+    rules = "".join(p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk"))
+    for kind in stages.JOBS:
+        assert f'stages.job_benchmark("{kind}")' in rules and f'stages.job_log("{kind}")' in rules
+    for name in (*stages.GATHERS, RATE_STUDY, CALIBRATION_CHOICE):
+        assert f'"benchmarks/{name}.tsv"' in rules, name
+    # no two jobs share a log or benchmark file
+    benchmarks = [stages.job_benchmark(kind) for kind in stages.JOBS]
+    logs = [stages.job_log(kind) for kind in stages.JOBS]
+    assert len(set(benchmarks)) == len(benchmarks) and len(set(logs)) == len(logs)

@@ -1,5 +1,6 @@
 """Cluster resources follow the size of a run: particle count, steps, measured throughput."""
 
+import copy
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -10,7 +11,7 @@ import pytest
 
 from rockshear.dem.scene import Scene
 from rockshear.dem.timestep import critical_time_step
-from rockshear.pipeline import resources
+from rockshear.pipeline import resources, stages
 from rockshear.pipeline.config import load_config
 from rockshear.protocol.specimen import parent_diameters
 from rockshear.protocol.templates import default_templates
@@ -95,5 +96,75 @@ def test_runtime_and_memory_grow_with_the_run_and_the_attempt():
     assert resources.mem_mb(STUDY, "campaign", a, attempt=2) > resources.mem_mb(
         STUDY, "campaign", a
     )
-    with pytest.raises(ValueError, match="allowed: specimen, campaign, calibration"):
+    with pytest.raises(
+        ValueError, match="unknown job kind 'triaxial'; allowed: specimen, campaign"
+    ):
         resources.job_size(STUDY, "triaxial", a)
+
+
+def write_job(root, kind, output, seconds, clumps, steps):
+    """A finished job of ``kind``: its benchmark where its rule writes it, its output with the
+    attributes the throughput reads."""
+    wildcards = stages.template_wildcards(stages.JOBS[kind][0], output)
+    bench = root / stages.job_benchmark(kind).format(**wildcards)
+    bench.parent.mkdir(parents=True, exist_ok=True)
+    bench.write_text(f"s\th:m:s\tmax_rss\n{seconds}\t0:00:00\t240\n")
+    (root / output).parent.mkdir(parents=True, exist_ok=True)
+    with netCDF4.Dataset(root / output, "w") as ds:
+        if kind in stages.SPECIMEN_JOBS:
+            ds.particle_count, ds.generation_steps = clumps, steps
+        else:
+            ds.specimen_particle_count, ds.steps = clumps, steps
+
+
+def test_every_kind_of_job_is_paired_with_its_own_output(tmp_path):
+    """One job of each kind, at a throughput of its own: the median over the specimen kinds
+    and over the run kinds is the middle one, so each was read from the right output."""
+    warm = resources.WARM_STARTUP_S
+    outputs = {
+        "specimen": stages.specimen_path("A", 1),
+        "preparation_specimen": stages.PREPARATION_SPECIMEN.format(
+            method="deposit", gradation="A", seed=1
+        ),
+        "density_specimen": stages.DENSITY_SPECIMEN.format(density="1700", seed=1),
+        "limit_specimen": stages.LIMIT_SPECIMEN.format(limit="densest", gradation="A", seed=1),
+        "campaign": stages.campaign_run_path("A", 50, 1),
+        "calibration": stages.calibration_run_path(1e8, 50, 1),
+        "preparation_run": stages.PREPARATION_RUN.format(
+            method="deposit", gradation="A", sigma="50", seed=1
+        ),
+        "density_run": stages.DENSITY_RUN.format(density="1700", seed=1),
+    }
+    rates = {}
+    for k, (kind, output) in enumerate(outputs.items()):
+        rates[kind] = (k + 1) * 1e6
+        write_job(tmp_path, kind, output, 100 + warm, rates[kind] * 100 / 1e6, 1e6)
+    specimens = sorted(rates[kind] for kind in stages.SPECIMEN_JOBS)
+    runs = sorted(rates[kind] for kind in stages.RUN_JOBS)
+    assert resources.measured_throughput(str(tmp_path), "specimen") == pytest.approx(
+        (specimens[1] + specimens[2]) / 2
+    )
+    assert resources.measured_throughput(str(tmp_path), "shear") == pytest.approx(
+        (runs[1] + runs[2]) / 2
+    )
+
+
+def test_the_studies_jobs_are_sized_as_the_campaign_jobs_they_resemble():
+    sweep = STUDY["preparation_calibration"]
+    gradation, density = sweep["gradation"], 1500.0
+    denser = copy.deepcopy(STUDY)
+    denser["specimen"]["dry_density"] = density
+    # a density sweep's specimen: a campaign specimen of the sweep's gradation at its density
+    assert resources.job_size(
+        STUDY, "density_specimen", SimpleNamespace(density=str(density), seed="1")
+    ) == resources.job_size(denser, "specimen", SimpleNamespace(gradation=gradation))
+    # a study run shears at contact.stiffness: a campaign run at that stiffness
+    at_contact = copy.deepcopy(STUDY)
+    at_contact["campaign"]["stiffness"] = STUDY["contact"]["stiffness"]
+    w = SimpleNamespace(gradation="B", sigma="50", seed="1", method="deposit")
+    assert resources.job_size(STUDY, "preparation_run", w) == resources.job_size(
+        at_contact, "campaign", w
+    )
+    assert resources.job_size(STUDY, "limit_specimen", w) == resources.job_size(
+        STUDY, "specimen", w
+    )

@@ -5,9 +5,9 @@ use rule campaign_run as calibration_run with:
     output:
         stages.CALIBRATION_RUN,
     log:
-        stages.log_path(stages.CALIBRATION_RUN, "calibration"),
+        stages.job_log("calibration"),
     benchmark:
-        stages.benchmark_path(stages.CALIBRATION_RUN, "calibration")
+        stages.job_benchmark("calibration")
     resources:
         mem_mb=job_mem_mb("calibration"),
         runtime=job_runtime("calibration"),

@@ -5,9 +5,9 @@ rule campaign_run:
     output:
         stages.CAMPAIGN_RUN,
     log:
-        stages.log_path(stages.CAMPAIGN_RUN, "campaign"),
+        stages.job_log("campaign"),
     benchmark:
-        stages.benchmark_path(stages.CAMPAIGN_RUN, "campaign")
+        stages.job_benchmark("campaign")
     conda:
         "../envs/rockshear.yaml"
     threads: 1

@@ -4,9 +4,9 @@ rule specimen:
     output:
         stages.SPECIMEN,
     log:
-        stages.log_path(stages.SPECIMEN, "specimen"),
+        stages.job_log("specimen"),
     benchmark:
-        stages.benchmark_path(stages.SPECIMEN, "specimen")
+        stages.job_benchmark("specimen")
     conda:
         "../envs/rockshear.yaml"
     threads: 1

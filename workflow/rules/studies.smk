@@ -26,9 +26,12 @@ use rule specimen as preparation_specimen with:
     output:
         stages.PREPARATION_SPECIMEN,
     log:
-        stages.log_path(stages.PREPARATION_SPECIMEN, "preparation"),
+        stages.job_log("preparation_specimen"),
     benchmark:
-        stages.benchmark_path(stages.PREPARATION_SPECIMEN, "preparation")
+        stages.job_benchmark("preparation_specimen")
+    resources:
+        mem_mb=job_mem_mb("preparation_specimen"),
+        runtime=job_runtime("preparation_specimen"),
     params:
         config=lambda w: stages.preparation_specimen_slice(
             config, w.method, w.gradation
@@ -42,9 +45,12 @@ use rule campaign_run as preparation_run with:
     output:
         stages.PREPARATION_RUN,
     log:
-        stages.log_path(stages.PREPARATION_RUN, "preparation"),
+        stages.job_log("preparation_run"),
     benchmark:
-        stages.benchmark_path(stages.PREPARATION_RUN, "preparation")
+        stages.job_benchmark("preparation_run")
+    resources:
+        mem_mb=job_mem_mb("preparation_run"),
+        runtime=job_runtime("preparation_run"),
     params:
         config=stages.shear_slice(config),
         stiffness=config["contact"]["stiffness"],
@@ -80,9 +86,12 @@ use rule specimen as limit_specimen with:
     output:
         stages.LIMIT_SPECIMEN,
     log:
-        stages.log_path(stages.LIMIT_SPECIMEN, "limits"),
+        stages.job_log("limit_specimen"),
     benchmark:
-        stages.benchmark_path(stages.LIMIT_SPECIMEN, "limits")
+        stages.job_benchmark("limit_specimen")
+    resources:
+        mem_mb=job_mem_mb("limit_specimen"),
+        runtime=job_runtime("limit_specimen"),
     params:
         config=lambda w: stages.limit_specimen_slice(config, w.limit, w.gradation),
         engine_version=ENGINE_VERSION,
@@ -119,9 +128,12 @@ use rule specimen as density_specimen with:
     output:
         stages.DENSITY_SPECIMEN,
     log:
-        stages.log_path(stages.DENSITY_SPECIMEN, "preparation_calibration"),
+        stages.job_log("density_specimen"),
     benchmark:
-        stages.benchmark_path(stages.DENSITY_SPECIMEN, "preparation_calibration")
+        stages.job_benchmark("density_specimen")
+    resources:
+        mem_mb=job_mem_mb("density_specimen"),
+        runtime=job_runtime("density_specimen"),
     params:
         config=lambda w: stages.density_specimen_slice(config, float(w.density)),
         engine_version=ENGINE_VERSION,
@@ -133,9 +145,12 @@ use rule campaign_run as density_run with:
     output:
         stages.DENSITY_RUN,
     log:
-        stages.log_path(stages.DENSITY_RUN, "preparation_calibration"),
+        stages.job_log("density_run"),
     benchmark:
-        stages.benchmark_path(stages.DENSITY_RUN, "preparation_calibration")
+        stages.job_benchmark("density_run")
+    resources:
+        mem_mb=job_mem_mb("density_run"),
+        runtime=job_runtime("density_run"),
     params:
         config=stages.shear_slice(config),
         stiffness=config["contact"]["stiffness"],

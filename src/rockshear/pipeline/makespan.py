@@ -1,18 +1,22 @@
 """Makespan of a finished campaign on N cores or a cluster, from its benchmark files.
 
 Snakemake writes one benchmark file per job (``benchmark:`` of the rules); its ``s`` column
-is the job's wall time in seconds (the mean is taken when a file has several rows). The
-jobs and their dependencies follow from the paths under BENCHMARK_DIR::
+is the job's wall time in seconds (the mean is taken when a file has several rows). A job's
+name is its benchmark path below BENCHMARK_DIR without ``.tsv``; its kind and wildcards are
+read back through the templates of pipeline/stages.py (``stages.JOBS``, ``stages.GATHERS``),
+the same the rules write them by. The dependencies:
 
-    specimen/{g}/seed{s}.tsv                      no dependency
-    campaign/{g}/{sigma}kPa/seed{s}.tsv           needs specimen/{g}/seed{s}
-    calibration/k{k}/{sigma}kPa/seed{s}.tsv       needs specimen/{calibration gradation}/seed{s}
-    aggregate/campaign.tsv                        needs every campaign run
-    aggregate/calibration.tsv                     needs every calibration run
-    anything else (analysis, figures)             needs both aggregates
+* a run (``stages.RUN_JOBS``) needs its specimen: the specimen job of the same wildcards
+  (a calibration run: the calibration gradation's specimen of its seed); with
+  ``campaign.stiffness: calibrated`` a campaign run also needs the calibration's choice;
+* with ``specimen.dry_density: calibrated`` a specimen (not those of the density sweep)
+  needs the preparation calibration;
+* a gathering job (the two aggregations, the preparation study, the preparation
+  calibration, the material limits) needs every job of the kinds it gathers;
+* the rate study runs its own simulations: it needs nothing;
+* anything else (analysis, figures, VTK) needs both aggregations.
 
-(with ``campaign.stiffness: calibrated`` the campaign runs also wait for the calibration's
-aggregate). A dependency without a benchmark file (a job that was not run) is dropped.
+A dependency without a benchmark file (a job that was not run) is dropped.
 
 The jobs are placed by list scheduling: whenever a core is free, the ready job (all its
 dependencies finished) with the longest time starts on it (longest processing time first,
@@ -22,19 +26,21 @@ bounds are printed next to it: the total work over the cores, and the critical p
 longest chain of dependent jobs). No schedule beats the larger of the two.
 
 On a cluster of K nodes x C cores every job (one core each) also pays a fixed overhead
-(``job_overhead_s``, default 30 s: submission, the scheduler's cycle, the job's own
-Snakemake start and the executor's status polling, by default 40 s before the first check
-and 10 s between checks; tests/cluster/run_slurm.sh, polling every 3 s on an idle
-single-node cluster, comes to about 10 s per job), counted as occupying its core.
-Memory is not a constraint here (each run needs well under a GB).
+(``job_overhead_s``, default DEFAULT_JOB_OVERHEAD_S: submission, the scheduler's cycle, the
+job's own Snakemake start and the executor's status polling), counted as occupying its
+core. Memory is not a constraint here (each run needs well under a GB).
 """
 
 import csv
 import heapq
 import math
 import statistics
+import string
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from . import stages
+from .config import validate
 
 DEFAULT_JOB_OVERHEAD_S = 30.0
 DEFAULT_CORES_PER_NODE = 2
@@ -73,39 +79,85 @@ def read_benchmarks(folder):
     return times
 
 
+CALIBRATION_CHOICE = "analysis/calibration_choice"  # writes stages.SELECTED_STIFFNESS
+DENSITY_CHOICE = "studies/calibrate_preparation"  # writes stages.CALIBRATED_DENSITY
+RATE_STUDY = "studies/rate_study"
+AGGREGATES = ("aggregate/campaign", "aggregate/calibration")
+# the specimen each kind of run shears
+SPECIMEN_OF = {
+    "campaign": "specimen",
+    "calibration": "specimen",
+    "preparation_run": "preparation_specimen",
+    "density_run": "density_specimen",
+}
+
+
+def job_template(kind):
+    """The job names of a kind of stages.JOBS: its benchmark template below benchmarks/."""
+    return stages.job_benchmark(kind).removeprefix("benchmarks/").removesuffix(".tsv")
+
+
+def job_kind(name):
+    """(kind, wildcards) of a job name: a kind of stages.JOBS with its wildcards, 'gather'
+    (stages.GATHERS) or 'study' (the rate study) with {}, else ('other', {})."""
+    for kind in stages.JOBS:
+        wildcards = stages.template_wildcards(job_template(kind), name)
+        if wildcards is not None:
+            return kind, wildcards
+    if name in stages.GATHERS:
+        return "gather", {}
+    if name == RATE_STUDY:
+        return "study", {}
+    return "other", {}
+
+
 def kind_of(name):
-    """'specimen', 'campaign', 'calibration', 'aggregate' or 'other' from a job name."""
-    parts = name.split("/")
-    if parts[0] == "specimen" and len(parts) == 3:
-        return "specimen"
-    if parts[0] in ("campaign", "calibration") and len(parts) == 4:
-        return parts[0]
-    if parts[0] == "aggregate" and len(parts) == 2:
-        return "aggregate"
-    return "other"
+    return job_kind(name)[0]
 
 
-def campaign_jobs(times, calibration_gradation="C", calibrated=False):
-    """Jobs with their dependencies (see the module doc) from {job name: seconds}."""
-    kinds = {name: kind_of(name) for name in times}
-    runs = {k: sorted(n for n in times if kinds[n] == k) for k in ("campaign", "calibration")}
-    aggregates = sorted(n for n in times if kinds[n] == "aggregate")
+def _gathers(name, kind, wildcards, config):
+    """Whether the gathering job ``name`` waits for a job of ``kind`` with ``wildcards``."""
+    if kind not in stages.GATHERS[name]:
+        return False
+    if name == "studies/material_limits" and kind == "campaign":  # stages.critical_state_runs
+        limits = config["material_limits"]
+        return wildcards["gradation"] in limits["gradations"] and wildcards[
+            "sigma"
+        ] == stages.stress_label(limits["critical_state_stress_kpa"])
+    return True
+
+
+def _dependencies(name, kinds, config):
+    kind, wildcards = kinds[name]
+    if kind in SPECIMEN_OF:
+        specimen = SPECIMEN_OF[kind]
+        fields = [f for _, f, _, _ in string.Formatter().parse(job_template(specimen)) if f]
+        values = {f: wildcards.get(f) for f in fields}
+        if kind == "calibration":
+            values["gradation"] = config["calibration"]["gradation"]
+        deps = [job_template(specimen).format(**values)]
+        if kind == "campaign" and config["campaign"]["stiffness"] == "calibrated":
+            deps += [CALIBRATION_CHOICE, "aggregate/calibration"]
+        return deps
+    if kind in stages.SPECIMEN_JOBS:
+        calibrated = config["specimen"]["dry_density"] == "calibrated"
+        return [DENSITY_CHOICE] if calibrated and kind != "density_specimen" else []
+    if kind == "gather":
+        return sorted(n for n, (k, w) in kinds.items() if _gathers(name, k, w, config))
+    if kind == "other":
+        return list(AGGREGATES)
+    return []
+
+
+def campaign_jobs(times, config=None):
+    """Jobs with their dependencies (see the module doc) from {job name: seconds}, for the
+    campaign of ``config`` (validated; default: the schema's defaults)."""
+    config = validate({}) if config is None else config
+    kinds = {name: job_kind(name) for name in times}
     jobs = []
     for name, seconds in sorted(times.items()):
-        kind, parts = kinds[name], name.split("/")
-        if kind == "campaign":
-            deps = [f"specimen/{parts[1]}/{parts[3]}"]
-            if calibrated:
-                deps.append("aggregate/calibration")
-        elif kind == "calibration":
-            deps = [f"specimen/{calibration_gradation}/{parts[3]}"]
-        elif kind == "aggregate":
-            deps = runs.get(parts[1], [])
-        elif kind == "other":
-            deps = aggregates
-        else:
-            deps = []
-        jobs.append(Job(name, seconds, tuple(d for d in deps if d in times)))
+        deps = _dependencies(name, kinds, config)
+        jobs.append(Job(name, seconds, tuple(d for d in deps if d in times and d != name)))
     return jobs
 
 
@@ -223,7 +275,7 @@ def report(
 ):
     """The text the CLI prints: the campaign's jobs, a table over core counts and one over
     cluster sizes."""
-    counts = {k: 0 for k in ("specimen", "campaign", "calibration", "aggregate", "other")}
+    counts = {k: 0 for k in (*stages.JOBS, "gather", "study", "other")}
     for job in jobs:
         counts[kind_of(job.name)] += 1
     counts = {k: n for k, n in counts.items() if n}
@@ -277,9 +329,5 @@ def main(
     config=None,
 ):
     """The ``rockshear makespan`` command: prints the report."""
-    gradation, calibrated = "C", False
-    if config is not None:
-        gradation = config["calibration"]["gradation"]
-        calibrated = config["campaign"]["stiffness"] == "calibrated"
-    jobs = campaign_jobs(read_benchmarks(folder), gradation, calibrated)
+    jobs = campaign_jobs(read_benchmarks(folder), config)
     print(report(jobs, cores, nodes, cores_per_node, overhead, source=str(folder)))

@@ -1,7 +1,8 @@
 """Cluster resources of a job (runtime in minutes, memory in MB) from the size of its run.
 
-Used by the ``resources:`` of the specimen, campaign and calibration rules (through the
-helpers in workflow/rules/common.smk), so that a SLURM job asks for what its run needs.
+The ``resources:`` of every simulation rule (the kinds of ``stages.JOBS``: specimens, campaign
+and calibration runs, and the studies' specimens and runs) call these through the helpers in
+workflow/rules/common.smk, so that a SLURM job asks for what its run needs.
 
 Runtime
 -------
@@ -13,41 +14,33 @@ A DEM job's cost is particle-steps (every step visits every clump)::
 * ``N``, the clump count: the solid mass of the specimen over the mean parent mass,
   ``N = dry_density * L * W * H / (solid_density * pi/6 * E[d^3])``, with ``E[d^3]`` over
   the gradation's (truncated Gaussian or uniform) diameter distribution on [d_min, d_max].
-* ``steps``: simulated time / time step. A shear run simulates consolidation (taken as
-  CONSOLIDATION_S, measured 0.002-0.03 s) then ``(max_shear_strain + shear_ramp_strain) *
-  width / shear_velocity`` (the ramp costs half its strain again); a specimen simulates
-  its preparation and settling, taken as SPECIMEN_SIMULATED_S (radius expansion of gradation
-  C: 4.3 s of simulated time), at most 3 stages x ``specimen.max_time``.
+* ``steps``: simulated time / time step. A shear run simulates consolidation
+  (CONSOLIDATION_S, at most ``test.consolidation_max_time``) then
+  ``(max_shear_strain + shear_ramp_strain) * width / shear_velocity``; a specimen simulates
+  its preparation and settling, SPECIMEN_SIMULATED_S, at most SPECIMEN_STAGES x
+  ``specimen.max_time``.
 * the time step: ``engine.dt`` if set, else the engine's automatic step, estimated as
   ``time_step_safety * CLUMP_DT_FACTOR * sqrt(m_min / K)`` with ``m_min`` the mass of a
   d_min parent and ``K`` the series stiffness of a particle against a wall (the stiffer
-  partner by default). CLUMP_DT_FACTOR is the rotational limit of the four shipped templates
-  (measured 0.293-0.305 for gradations A, B, C; custom templates may differ: the safety
-  factor and the retries' doubling cover that).
-* ``throughput`` (clump-steps per second, one core): measured from the benchmarks of earlier
-  runs in this working directory when there are any -- each benchmark file
-  ``benchmarks/<job>.tsv`` (its ``s`` column) paired with the job's own output, whose
-  attributes hold the clump count and the steps it actually took, so that a benchmark left
-  by another configuration is still read right -- as the median over runs of
-  ``N * steps / (s - WARM_STARTUP_S)``, runs of at least MIN_BENCHMARK_S only (shorter ones
-  are mostly start-up); else DEFAULT_THROUGHPUT, measured on the project's 2-core machines
-  with two jobs running (full campaign): 3.0e6 clump-steps/s shearing, 1.5e6 generating a
-  specimen (a loose, then highly stressed packing: more contacts per clump).
+  partner by default). CLUMP_DT_FACTOR is the rotational limit of the shipped templates
+  (tests/pipeline/test_resources.py holds the estimate to the engine's critical step);
+  custom templates may differ, which the safety factor and the retries' doubling cover.
+* ``throughput`` (clump-steps per second, one core): the median over the finished jobs in
+  the working directory that have a benchmark file (``s`` column) and an output, of
+  ``N * steps / (s - WARM_STARTUP_S)``, N and steps read from the output's own attributes
+  (so that a benchmark left by another configuration is still read right), jobs of at least
+  MIN_BENCHMARK_S only (shorter ones are mostly start-up). Benchmarks and outputs are paired
+  through the stages' path templates (``stages.JOBS``). Without any, DEFAULT_THROUGHPUT:
+  specimen preparation is slower per clump-step than shearing (a highly stressed packing
+  has more contacts per clump).
 * STARTUP_S covers the interpreter, Snakemake's job start and a numba compile on a cold
-  cache (about 20 s); a warm start takes about 2 s.
+  cache; a warm start costs WARM_STARTUP_S.
 
 Memory
 ------
-``mem_mb = ceil_100(MEM_SAFETY * attempt * (MEM_BASE_MB + MEM_PER_PARTICLE_MB * N))``. The
-base is the interpreter with numpy, numba and xarray loaded (measured max_rss 235-240 MB
-for any shear run, small or full); a specimen adds its packing arrays (gradation B, 308
-clumps: 378 MB).
-
-Check against the full campaign on a 2-core machine (config/config.yaml), estimated work
-(without STARTUP_S) against the measured benchmark ``s``: shear runs of gradation A, B, C
-198, 51, 18 s (measured 210, 48-50, 21 s), calibration runs k = 1e7 ... 1e9 6-57 s
-(measured 7-54 s), specimens A, B, C 211, 54, 19 s (measured 131, 48, 8 s). The limits
-asked for: 8, 3, 2 minutes for the A, B, C runs, 600-1000 MB.
+``mem_mb = ceil_100(MEM_SAFETY * attempt * (MEM_BASE_MB + MEM_PER_PARTICLE_MB * N))``: the
+base is the interpreter with numpy, numba and xarray loaded, a specimen adds its packing
+arrays. How these estimates compare with measured jobs: docs/benchmarks.md.
 """
 
 import csv
@@ -90,11 +83,13 @@ def mean_cubed_diameter(gradation, specimen):
     return float(np.sum(weight * d**3) / np.sum(weight))
 
 
-def particle_count(config, gradation):
-    """Expected number of clumps in a specimen of ``gradation`` (a name in the config)."""
+def particle_count(config, gradation, dry_density=None):
+    """Expected number of clumps in a specimen of ``gradation`` (a name in the config) at
+    ``dry_density`` (kg/m3; default the config's)."""
     specimen = config["specimen"]
     box = specimen["box"]
-    target_mass = stages.nominal_dry_density(config) * box["length"] * box["width"] * box["height"]
+    density = stages.nominal_dry_density(config) if dry_density is None else dry_density
+    target_mass = density * box["length"] * box["width"] * box["height"]
     mean_mass = (
         specimen["solid_density"]
         * math.pi
@@ -142,18 +137,31 @@ def campaign_stiffness(config):
 
 
 def job_size(config, kind, wildcards):
-    """(clump count, steps) of a job: kind 'specimen', 'campaign' or 'calibration'."""
-    # jobs of the preparation calibration carry no gradation wildcard: theirs is the sweep's
-    gradation = getattr(wildcards, "gradation", config["preparation_calibration"]["gradation"])
-    if kind == "specimen":
-        return particle_count(config, gradation), specimen_steps(config, gradation)
+    """(clump count, steps) of a job of ``kind`` (a key of stages.JOBS) with ``wildcards``.
+
+    The studies' jobs are sized as the campaign's: a preparation specimen or a porosity limit
+    as a specimen of its gradation, the preparation calibration's at its sweep's gradation
+    and density; their runs at the particle stiffness ``contact.stiffness``."""
+    if kind not in stages.JOBS:
+        raise ValueError(f"unknown job kind {kind!r}; allowed: {', '.join(stages.JOBS)}")
+    density = None
+    if kind in ("density_specimen", "density_run"):
+        gradation = config["preparation_calibration"]["gradation"]
+        density = float(wildcards.density)
+    elif kind == "calibration":
+        gradation = config["calibration"]["gradation"]
+    else:
+        gradation = wildcards.gradation
+    count = particle_count(config, gradation, density)
+    if kind in stages.SPECIMEN_JOBS:
+        return count, specimen_steps(config, gradation)
     if kind == "campaign":
         stiffness = campaign_stiffness(config)
     elif kind == "calibration":
-        gradation, stiffness = config["calibration"]["gradation"], float(wildcards.stiffness)
+        stiffness = float(wildcards.stiffness)
     else:
-        raise ValueError(f"unknown job kind {kind!r}; allowed: specimen, campaign, calibration")
-    return particle_count(config, gradation), shear_steps(config, gradation, stiffness)
+        stiffness = float(config["contact"]["stiffness"])
+    return count, shear_steps(config, gradation, stiffness)
 
 
 def _benchmark_seconds(path):
@@ -180,17 +188,16 @@ def _measured_work(output, kind):
 
 
 def _benchmark_pairs(workdir, kind):
-    """(benchmark file, output file) of the finished jobs of one kind in ``workdir``."""
+    """(benchmark file, output file) of the finished jobs of ``kind`` ('specimen': every
+    specimen job of stages.SPECIMEN_JOBS, 'shear': every run of stages.RUN_JOBS) in
+    ``workdir``, paired by the stage's path templates."""
     root = Path(workdir)
-    if kind == "specimen":
-        for tsv in sorted((root / "benchmarks" / "specimen").glob("*/seed*.tsv")):
-            rel = tsv.relative_to(root / "benchmarks" / "specimen")
-            yield tsv, root / "results" / "specimens" / rel.with_suffix(".nc")
-    else:
-        for folder in ("campaign", "calibration"):
-            for tsv in sorted((root / "benchmarks" / folder).glob("*/*kPa/seed*.tsv")):
-                rel = tsv.relative_to(root / "benchmarks")
-                yield tsv, root / "results" / "runs" / rel.with_suffix(".nc")
+    for job in stages.SPECIMEN_JOBS if kind == "specimen" else stages.RUN_JOBS:
+        template, benchmark = stages.JOBS[job][0], stages.job_benchmark(job)
+        for tsv in sorted(root.glob(stages.template_glob(benchmark))):
+            wildcards = stages.template_wildcards(benchmark, tsv.relative_to(root).as_posix())
+            if wildcards is not None:
+                yield tsv, root / template.format(**wildcards)
 
 
 @lru_cache(maxsize=8)
@@ -207,8 +214,9 @@ def measured_throughput(workdir=".", kind="shear"):
 
 
 def throughput(kind, workdir="."):
-    """Clump-steps per second for a job of ``kind``: measured here, else the default."""
-    key = "specimen" if kind == "specimen" else "shear"
+    """Clump-steps per second for a job of ``kind`` (stages.JOBS): measured here, else the
+    default."""
+    key = "specimen" if kind in stages.SPECIMEN_JOBS else "shear"
     return measured_throughput(str(workdir), key) or DEFAULT_THROUGHPUT[key]
 
 

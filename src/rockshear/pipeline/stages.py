@@ -8,6 +8,8 @@ of the schema as int, every other number as float), so that ``1e8`` and ``100000
 The rules (common.smk), the rule scripts, runs.py, resources.py and makespan.py all use it.
 """
 
+import re
+
 from .config import schema
 
 # --- paths ---------------------------------------------------------------------------------
@@ -31,14 +33,63 @@ LIMITS = ("loosest", "densest")
 PREPARATION_FIGURE = "results/figures/preparation_study.png"
 
 
+# the simulation jobs: kind -> (output template, folder of its log and benchmark); the rules
+# name their log and benchmark by kind, resources.py and makespan.py read them back by it
+JOBS = {
+    "specimen": (SPECIMEN, "specimen"),
+    "campaign": (CAMPAIGN_RUN, "campaign"),
+    "calibration": (CALIBRATION_RUN, "calibration"),
+    "preparation_specimen": (PREPARATION_SPECIMEN, "preparation"),
+    "preparation_run": (PREPARATION_RUN, "preparation"),
+    "density_specimen": (DENSITY_SPECIMEN, "preparation_calibration/specimens"),
+    "density_run": (DENSITY_RUN, "preparation_calibration/runs"),
+    "limit_specimen": (LIMIT_SPECIMEN, "limits"),
+}
+SPECIMEN_JOBS = ("specimen", "preparation_specimen", "density_specimen", "limit_specimen")
+RUN_JOBS = ("campaign", "calibration", "preparation_run", "density_run")
+
+# the jobs that gather simulations (benchmarks/<name>.tsv, literal in the rules) and the
+# kinds they gather
+GATHERS = {
+    "aggregate/campaign": ("campaign",),
+    "aggregate/calibration": ("calibration",),
+    "studies/preparation_study": ("preparation_run",),
+    "studies/calibrate_preparation": ("density_run",),
+    "studies/material_limits": ("limit_specimen", "campaign"),
+}
+
+
 def log_path(template, stage):
     """logs/<stage>/... for an output template under results/<folder>/."""
     return "logs/" + stage + "/" + _tail(template) + ".log"
 
 
 def benchmark_path(template, stage):
-    """benchmarks/<stage>/... (makespan.py reads these back by the same layout)."""
+    """benchmarks/<stage>/... for an output template under results/<folder>/."""
     return "benchmarks/" + stage + "/" + _tail(template) + ".tsv"
+
+
+def job_log(kind):
+    return log_path(*JOBS[kind])
+
+
+def job_benchmark(kind):
+    return benchmark_path(*JOBS[kind])
+
+
+def template_wildcards(template, path):
+    """{wildcard: value} of ``path`` read by ``template`` (values without '/'), or None."""
+    pattern = "".join(
+        f"(?P<{part[1:-1]}>[^/]+)" if part.startswith("{") else re.escape(part)
+        for part in re.split(r"(\{[a-z_]+\})", template)
+    )
+    match = re.fullmatch(pattern, str(path))
+    return match.groupdict() if match else None
+
+
+def template_glob(template):
+    """A glob pattern of the paths of ``template`` (each wildcard as '*')."""
+    return re.sub(r"\{[a-z_]+\}", "*", template)
 
 
 def _tail(template):
