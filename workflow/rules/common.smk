@@ -182,18 +182,26 @@ def snapshot_run():
 SNAPSHOT_RUN = snapshot_run()
 
 
+# what each figure reads from the config besides its inputs: the laboratory comparison (the
+# analysis slice: lab curves are smoothed), the calibration gradation, the snapshot strains
+LAB_FIGURES = ("fig04", "fig05", "fig06", "fig11", "fig12")
+SNAPSHOT_STRAINS = {"fig14": "displacement_strains", "fig15": "force_chain_strains"}
+
+
 def figure_params(name):
-    return {
+    """Only the config a figure uses, so that another option redraws no other figure."""
+    params = {
         "figure": name,
         "dpi": config["figures"]["dpi"],
-        "lab": analysis_params(),
-        "calibration_gradation": config["calibration"]["gradation"],
-        "strains": {
-            "fig14": config["figures"]["displacement_strains"],
-            "fig15": config["figures"]["force_chain_strains"],
-        },
         "code_version": ANALYSIS_VERSION,
     }
+    if name in LAB_FIGURES:
+        params["lab"] = stages.analysis_slice(config)
+    if name == "fig11":
+        params["calibration_gradation"] = config["calibration"]["gradation"]
+    if name in SNAPSHOT_STRAINS:
+        params["strains"] = config["figures"][SNAPSHOT_STRAINS[name]]
+    return params
 
 
 def figure_files(name, stem, category):
