@@ -1,17 +1,28 @@
-"""Snakemake wrapper: maximum compression, critical shear strain, peak dilation angle."""
+"""Maximum compression, critical shear strain, peak dilation angle (see rules/analysis.smk).
+
+Outside Snakemake: ``main(campaign, options, output)``.
+"""
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+import xarray as xr
 
-import xarray as xr  # noqa: E402
+from rockshear.analysis.strength import dilation_table
+from rockshear.store.io import write_table
 
-from rockshear.analysis.strength import dilation_table  # noqa: E402
-from rockshear.store.io import write_table  # noqa: E402
 
-sm = snakemake  # noqa: F821
-options = sm.params.options["analysis"]
-with xr.open_dataset(sm.input[0]) as campaign:
-    table = dilation_table(campaign, options["smoothing_records"], sm.params.options["box_width"])
-write_table(table, sm.output[0])
-print(table.to_string(), file=sys.stderr)
+def main(campaign, options, output, stream=sys.stderr):
+    """``campaign``: the campaign dataset's file; ``options``: the analysis slice."""
+    with xr.open_dataset(campaign) as dataset:
+        table = dilation_table(
+            dataset, options["analysis"]["smoothing_records"], options["box_width"]
+        )
+    write_table(table, output)
+    print(table.to_string(), file=stream)
+    return table
+
+
+if "snakemake" in globals():
+    sm = snakemake  # noqa: F821 (snakemake global)
+    sys.stderr = open(sm.log[0], "w", buffering=1)
+    main(sm.input[0], sm.params.options, sm.output[0])

@@ -1,15 +1,25 @@
-"""Snakemake wrapper: the trend of the apparent friction angle with normal stress."""
+"""The trend of the apparent friction angle with normal stress (see rules/analysis.smk).
+
+Outside Snakemake: ``main(strength, fits, output)``.
+"""
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake global)
+import pandas as pd
 
-import pandas as pd  # noqa: E402
+from rockshear.analysis.strength import friction_angle_trend
+from rockshear.store.io import write_table
 
-from rockshear.analysis.strength import friction_angle_trend  # noqa: E402
-from rockshear.store.io import write_table  # noqa: E402
 
-sm = snakemake  # noqa: F821
-trend = friction_angle_trend(pd.read_csv(sm.input.strength), pd.read_csv(sm.input.fits))
-write_table(trend, sm.output[0])
-print(trend.to_string(), file=sys.stderr)
+def main(strength, fits, output, stream=sys.stderr):
+    """``strength``, ``fits``: the strength and envelope tables' files."""
+    trend = friction_angle_trend(pd.read_csv(strength), pd.read_csv(fits))
+    write_table(trend, output)
+    print(trend.to_string(), file=stream)
+    return trend
+
+
+if "snakemake" in globals():
+    sm = snakemake  # noqa: F821 (snakemake global)
+    sys.stderr = open(sm.log[0], "w", buffering=1)
+    main(sm.input.strength, sm.input.fits, sm.output[0])
