@@ -1,12 +1,14 @@
 """The code versions change exactly when behaviour can: on a copy of the package, a comment
-or docstring edit leaves them as they are; a code edit or a template data edit changes them."""
+or docstring edit leaves them as they are; a code edit, a template data edit or an edit to
+what writes the specimen and run files changes them."""
 
+import ast
 import shutil
 from pathlib import Path
 
 import pytest
 
-from rockshear.store.provenance import analysis_version, engine_version
+from rockshear.store.provenance import ENGINE_FILES, analysis_version, engine_version
 
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "rockshear"
 
@@ -62,3 +64,24 @@ def test_a_new_module_in_an_analysis_folder_changes_the_analysis_version(package
     analysis = analysis_version(package)
     (package / "analysis" / "extra.py").write_text("VALUE = 1\n")
     assert analysis_version(package) != analysis
+
+
+def test_an_edit_to_what_writes_a_run_file_changes_the_engine_version(package):
+    before = engine_version(package)
+    _edit(package / "store" / "io.py", '"shear strain reached"', '"shear strain attained"')
+    assert engine_version(package) != before
+
+
+def test_reporting_and_table_writing_leave_the_engine_version(package):
+    before = engine_version(package)
+    _edit(package / "runs.py", "self.every = 0.5 if self.tty else every", "self.every = 1.0")
+    _edit(package / "store" / "io.py", 'float_format="%.6g"', 'float_format="%.7g"')
+    assert engine_version(package) == before
+
+
+def test_every_definition_left_out_of_the_engine_version_exists():
+    """A renamed one would count again (safe); a stale name would be noise in the list."""
+    for name, skipped in ENGINE_FILES.items():
+        tree = ast.parse((PACKAGE / name).read_text())
+        defined = {getattr(node, "name", None) for node in tree.body}
+        assert set(skipped) <= defined, name

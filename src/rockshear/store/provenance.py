@@ -37,20 +37,24 @@ def _without_docstrings(tree):
     return tree
 
 
-def _source_digest(path):
-    """What the code does: its syntax tree without docstrings (comments are not in it)."""
+def _source_digest(path, skip=()):
+    """What the code does: its syntax tree without docstrings (comments are not in it), and
+    without the top-level definitions named in ``skip``."""
     tree = _without_docstrings(ast.parse(path.read_text(), filename=str(path)))
+    tree.body = [node for node in tree.body if getattr(node, "name", None) not in skip]
     return ast.dump(tree, annotate_fields=False).encode()
 
 
-def _code_hash(root, folders, data_patterns=()):
-    """A hash of the Python sources of ``folders`` under ``root`` (as syntax trees) and the
-    bytes of the data files matching ``data_patterns``, each under its relative path."""
+def _code_hash(root, folders, data_patterns=(), files=None):
+    """A hash of the Python sources of ``folders`` under ``root`` (as syntax trees), of the
+    ``files`` {relative path: top-level names left out} and of the bytes of the data files
+    matching ``data_patterns``, each under its relative path."""
     digest = hashlib.sha1()
-    for folder in folders:
-        for path in sorted((root / folder).glob("*.py")):
-            digest.update(path.relative_to(root).as_posix().encode())
-            digest.update(_source_digest(path))
+    sources = [(path, ()) for folder in folders for path in sorted((root / folder).glob("*.py"))]
+    sources += [(root / name, tuple(skip)) for name, skip in (files or {}).items()]
+    for path, skip in sources:
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(_source_digest(path, skip))
     for pattern in data_patterns:
         for path in sorted(root.glob(pattern)):
             digest.update(path.relative_to(root).as_posix().encode())
@@ -60,16 +64,33 @@ def _code_hash(root, folders, data_patterns=()):
 
 ENGINE_FOLDERS = ("dem", "protocol")
 ENGINE_DATA = ("protocol/data/*.yaml",)  # the clump templates
+# What writes the specimen and run files, and reads a specimen back for its runs; left out
+# are the definitions that cannot change a file's content: reporting, locks, output and
+# disk-space checks, and io.py's table and figure writers. A new definition counts unless it
+# is added here, so a forgotten one reruns the simulations rather than missing a change.
+ENGINE_FILES = {
+    "store/io.py": ("write_table", "save_figure"),
+    "store/specimen.py": (),
+    "runs.py": (
+        "Progress",
+        "_ShearProgress",
+        "OutputLock",
+        "check_output",
+        "check_free_space",
+        "expected_run_bytes",
+    ),
+}
 ANALYSIS_FOLDERS = ("analysis", "figures", "export", "store")
 
 
 def engine_version(package_dir=None):
     """A hash of what a specimen or run depends on: the engine and the test protocol (their
-    code, not their docstrings or comments) and the protocol's template data. Changes
-    exactly when the results may. ``package_dir``: another copy of the package (tests)."""
+    code, not their docstrings or comments), the protocol's template data and the code that
+    writes the specimen and run files (ENGINE_FILES). Changes exactly when the results may.
+    ``package_dir``: another copy of the package (tests)."""
     if package_dir is None:
         return _installed_versions()[0]
-    return _code_hash(Path(package_dir), ENGINE_FOLDERS, ENGINE_DATA)
+    return _code_hash(Path(package_dir), ENGINE_FOLDERS, ENGINE_DATA, ENGINE_FILES)
 
 
 def analysis_version(package_dir=None):
