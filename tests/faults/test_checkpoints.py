@@ -114,6 +114,6 @@ def test_a_corrupt_checkpoint_is_set_aside_and_the_run_starts_over(
 def test_a_checkpoint_resumes_bit_for_bit(tiny_specimen_file, tiny_run_file, tmp_path):
     out = tmp_path / "run.nc"
     _interrupted(tiny_specimen_file, out)
-    log = _run(tiny_specimen_file, out, resume=True)
+    log = _run(tiny_specimen_file, out, resume=True, minutes=5.0)
     assert "resumed from" in log
     assert_same_run(out, tiny_run_file)
