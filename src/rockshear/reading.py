@@ -23,7 +23,7 @@ def open_run(path):
     """A run file as a Dataset whose ``record`` dimension is indexed by ``shear_strain`` and
     ``time`` (so ``.sel(shear_strain=0.05, method="nearest")`` works).
 
-    Run files written before these became coordinates are read the same way.
+    Run files that hold them as plain variables (older files) are read the same way.
     """
     run = xr.load_dataset(path)
     present = [name for name in RECORD_COORDINATES if name in run.variables]

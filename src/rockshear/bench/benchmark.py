@@ -87,8 +87,9 @@ def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
 
 def _remove_stale_packings(path, particles, n_parents):
     """Packings of the same kind and size built by other engine versions are never read
-    again (the key changes with the engine): remove them, and those named before the size
-    was part of the name, instead of letting the cache grow by 3 MB per version."""
+    again (the key changes with the engine): remove them, and those of the name without the
+    size (``packing-<kind>-<engine>.npz``), instead of letting the cache grow by 3 MB per
+    version."""
     folder = path.parent
     stale = [*folder.glob(f"packing-{particles}-{n_parents}-*.npz")]
     stale += folder.glob(f"packing-{particles}-{'[0-9a-f]' * 12}.npz")

@@ -13,12 +13,12 @@ One step, in order (read ``advance`` top to bottom):
 A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one pass,
 ``move_single_spheres``, with the same arithmetic in the same order (bit-identical, tested).
 
-Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan (which
-the non-finite guard reports) instead of a Python-style check on every division, which made
-the rotation kernel four times slower. Habits of the hot loops, each measured:
+Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan, which
+the non-finite guard reports, so no Python-style check runs on every division. The hot loops
+keep to these rules (their costs: docs/engine.md):
 
-- every array is bound to a local name before the loop (a record field read inside it
-  cost an atomic incref/decref call per contact);
+- every array is bound to a local name before the loop: a record field read inside it costs
+  an atomic reference-count update per contact;
 - index arrays are read through unsigned views (no negative-index wraparound);
 - the pair force loop, the rotation and the single-sphere body pass are vectorised, four
   contacts or bodies per instruction (contact.py says how; noalias.py);
@@ -26,8 +26,9 @@ the rotation kernel four times slower. Habits of the hot loops, each measured:
 - contacts read each sphere centre's velocity (set once per sphere when the spheres are
   placed) and write moments about the sphere centre (the gather adds o x F once per
   sphere), so a contact takes one cross product for the spin instead of four;
-- fused multiply-adds are explicit (``vector.fma``). Not ``fastmath``: with it, a freshly
-  compiled step loop and the same loop loaded from numba's cache gave different bits.
+- fused multiply-adds are explicit (``vector.fma``) and ``fastmath`` is off: it lets a
+  freshly compiled loop and the same loop loaded from numba's cache round differently, and
+  a rerun must be bit-identical.
 
 The loop runs inside numba for many steps at once; it stops early with a status code when a
 guard trips or a contact list outgrows its arrays, and ``Simulation.run`` turns that into a
