@@ -422,6 +422,7 @@ def test_rotation_loop_is_compiled_to_vector_arithmetic():
         b.first_sphere.view(np.uint64),
         sim.dt,
         0.7,
+        0,
         b.mass.shape[0],
     )
     assembly = loop.inspect_asm(loop.signatures[0])

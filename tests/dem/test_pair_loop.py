@@ -197,6 +197,7 @@ def test_pair_loop_is_compiled_to_vector_gathers():
         params.dt,
         params.viscous_damping,
         params.max_overlap_ratio,
+        0,
         int(sim.counters[S.N_PAIRS]),
     )
     assembly = loop.inspect_asm(loop.signatures[0])

@@ -177,6 +177,7 @@ def test_single_sphere_body_pass_is_compiled_to_vector_arithmetic():
         p.local_damping,
         p.gravity,
         (p.damp_gravity, p.domain_lo, p.domain_hi),
+        0,
         sim.bodies.mass.shape[0],
     )
     assembly = loop.inspect_asm(loop.signatures[0])

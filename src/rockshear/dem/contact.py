@@ -30,10 +30,10 @@ Energy bookkeeping done here (Simulation.energy closes the balance):
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .noalias import NoAliasCompiler
-from .reductions import ordered_sum
+from .reductions import chunk_start, ordered_sum
 from .vector import cross, dot
 
 # Index arrays are read through unsigned views in the hot loops: numba then skips the
@@ -206,20 +206,23 @@ def _first_excessive_pair(x, radius, first, second, n_pairs, overlap_limit):
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
-def _pair_force_loop(spheres_in, spin, mass, material, history, out, dt, beta, limit, n_pairs):
-    """The force of every listed pair, written without branches on the contact state so that
-    LLVM vectorises the loop (four pairs at a time with AVX2): every pair computes a force,
-    and an open one then keeps zeros. Returns the number of excessive overlaps.
+def _pair_force_loop(spheres_in, spin, mass, material, history, out, dt, beta, limit, start, stop):
+    """The force of listed pairs start:stop, written without branches on the contact state so
+    that LLVM vectorises the loop (four pairs at a time with AVX2): every pair computes a
+    force, and an open one then keeps zeros. Returns the number of excessive overlaps.
 
     Its arguments are tuples of distinct arrays (see noalias.py). The contacts' vectors are
     passed as column tuples, each column contiguous; the spheres' and bodies' as flat arrays.
+    A pair writes only rows of its own, so any split of 0:n_pairs gives the same bits.
     """
     x, radius, body, u = spheres_in
     pair_kn, pair_ks, pair_friction, first, second = material
     fs, normal_force, dashpot_force, normal_velocity = history
     force, point, force_i, force_j, torque_i, torque_j, friction_work, viscous_work = out
     excessive = 0
-    for p in range(n_pairs):
+    # the bounds masked to 32 bits (more pairs than any memory holds) let LLVM prove the
+    # indices in range; with plain start:stop it keeps the loop scalar
+    for p in range(start & 0xFFFFFFFF, stop & 0xFFFFFFFF):
         i = first[p]
         j = second[p]
         dx, dy, dz, distance_sq, reach = _centre_gap(x, radius, i, j)
@@ -332,15 +335,59 @@ def pair_loop_arrays(bodies, spheres, pairs):
     return spheres_in, spin, bodies.mass, material, history, out
 
 
+@njit(cache=True, error_model="numpy", parallel=True)
+def _pair_force_chunks(spheres_in, spin, mass, material, history, out, dt, beta, limit, n, chunks):
+    """_pair_force_loop over 0:n split into ``chunks`` contiguous chunks, run in parallel
+    (numba threads); each chunk is the vectorised loop. Returns the excessive overlaps.
+
+    numba passes only arrays and scalars into a parallel loop, not tuples: the tuples are
+    unpacked before it and rebuilt inside."""
+    x, radius, body, u = spheres_in
+    kn, ks, mu, first, second = material
+    (s0, s1, s2), normal_force, dashpot_force, normal_velocity = history
+    (f0, f1, f2), (p0, p1, p2), (a0, a1, a2), (b0, b1, b2), (c0, c1, c2), (d0, d1, d2) = out[:6]
+    friction_work, viscous_work = out[6], out[7]
+    excessive = np.zeros(chunks, np.int64)
+    for c in prange(chunks):
+        excessive[c] = _pair_force_loop(
+            (x, radius, body, u),
+            spin,
+            mass,
+            (kn, ks, mu, first, second),
+            ((s0, s1, s2), normal_force, dashpot_force, normal_velocity),
+            (
+                (f0, f1, f2),
+                (p0, p1, p2),
+                (a0, a1, a2),
+                (b0, b1, b2),
+                (c0, c1, c2),
+                (d0, d1, d2),
+                friction_work,
+                viscous_work,
+            ),
+            dt,
+            beta,
+            limit,
+            chunk_start(n, chunks, c),
+            chunk_start(n, chunks, c + 1),
+        )
+    return excessive.sum()
+
+
 @njit(cache=True, error_model="numpy")
 def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
     """Forces of every listed sphere pair; returns the first excessive-overlap pair, or -1.
 
-    The energy each pair dissipates is summed after the loop, in a fixed order.
+    With params.chunks > 1 the pairs are split into that many chunks run in parallel (the
+    same bits: each pair writes its own rows). The energy each pair dissipates is summed
+    after the loop, in a fixed order.
     """
     arrays = pair_loop_arrays(bodies, spheres, pairs)
     beta, limit = params.viscous_damping, params.max_overlap_ratio
-    excessive = _pair_force_loop(*arrays, params.dt, beta, limit, n_pairs)
+    if params.chunks > 1:
+        excessive = _pair_force_chunks(*arrays, params.dt, beta, limit, n_pairs, params.chunks)
+    else:
+        excessive = _pair_force_loop(*arrays, params.dt, beta, limit, 0, n_pairs)
     accumulators[0] += ordered_sum(pairs.friction_work, n_pairs)
     if beta > 0.0:
         accumulators[2] += ordered_sum(pairs.viscous_work, n_pairs)

@@ -13,6 +13,12 @@ One step, in order (read ``advance`` top to bottom):
 A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one pass,
 ``move_single_spheres``, with the same arithmetic in the same order (bit-identical, tested).
 
+With ``threads`` > 1 the pair loop (2) and the body passes (4-6) run in contiguous chunks of
+contacts or bodies on numba threads (``parallel=True`` kernels whose chunks are the serial,
+vectorised loops); the wall contacts, the rebuild and the reductions stay serial. The
+serial kernels are untouched at ``threads=1``, and any chunking gives the same bits
+(tests/dem/test_threads.py).
+
 Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan, which
 the non-finite guard reports, so no Python-style check runs on every division. The hot loops
 keep to these rules (their costs: docs/engine.md):
@@ -37,6 +43,7 @@ grown array (and goes on) or a clear ``SimulationError``.
 
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -48,6 +55,7 @@ from .contact import (
 )
 from .integrate import (
     first_failing_body,
+    move_clumps_in_parallel,
     move_single_spheres,
     move_walls,
     place_member_spheres,
@@ -105,14 +113,24 @@ def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accu
                 bodies, spheres, pairs, wall_contacts, params, accumulators
             )
         else:
-            sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
-            translate_bodies(
-                bodies, dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
-            )
-            rotate_bodies(
-                bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
-            )
-            largest_sq = place_member_spheres(bodies, spheres)
+            if params.chunks > 1:
+                largest_sq = move_clumps_in_parallel(
+                    bodies, spheres, pairs, wall_contacts, params, accumulators
+                )
+            else:
+                sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+                translate_bodies(
+                    bodies,
+                    dt,
+                    params.local_damping,
+                    params.gravity,
+                    params.damp_gravity,
+                    accumulators,
+                )
+                rotate_bodies(
+                    bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
+                )
+                largest_sq = place_member_spheres(bodies, spheres)
             status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
         wall_travel = move_walls(walls, dt)
         counters[S.STEP] += 1
@@ -176,6 +194,14 @@ _STATUS_TEXT = {
 }
 
 
+def _thread_count(threads):
+    """The numba threads of a Simulation: ``threads``, at most the threads numba started
+    (NUMBA_NUM_THREADS, by default the machine's cores)."""
+    if isinstance(threads, bool) or int(threads) != threads or threads < 1:
+        raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+    return min(int(threads), numba.config.NUMBA_NUM_THREADS)
+
+
 class Simulation:
     """A scene of clumps and walls advanced in time by the numba step loop.
 
@@ -185,7 +211,10 @@ class Simulation:
     critical ratio of the normal dashpot (0: off), ``skin`` m (None: 0.1 x mean radius),
     ``max_overlap_ratio`` the guard on overlap / smaller radius, ``track_sphere_orientation``
     whether single spheres' quaternions are advanced (PFC's orientation tracking, off by
-    default: a sphere's orientation enters no force; clumps are always tracked).
+    default: a sphere's orientation enters no force; clumps are always tracked), ``threads``
+    the numba threads of the pair loop, the gather and the body passes (at most
+    NUMBA_NUM_THREADS; 1 runs the serial kernels). Each contact writes rows of its own and
+    each body sums its rows in a fixed order, so any thread count gives the same bits.
     """
 
     def __init__(
@@ -200,8 +229,10 @@ class Simulation:
         time_step_safety=0.5,
         max_overlap_ratio=0.5,
         track_sphere_orientation=False,
+        threads=1,
     ):
         self.scene = scene
+        self.threads = _thread_count(threads)
         self.bodies, self.spheres, self.walls = scene.build()
         if not 0.0 <= local_damping < 1.0:
             raise ValueError(f"local_damping must be in [0, 1), got {local_damping}")
@@ -237,6 +268,7 @@ class Simulation:
             domain_hi=np.asarray(scene.domain_hi, dtype=np.float64),
             single_spheres=self._only_single_spheres(),
             track_sphere_orientation=bool(track_sphere_orientation),
+            chunks=self.threads,
         )
         m = self.spheres.radius.shape[0]
         self.pairs = S.empty_pair_contacts(m, 8 * m + 64)
@@ -277,6 +309,16 @@ class Simulation:
 
     def run(self, n_steps):
         """Advance n_steps steps; raises SimulationError when a guard trips."""
+        if self.threads == 1:
+            return self._run(n_steps)
+        previous = numba.get_num_threads()
+        numba.set_num_threads(self.threads)
+        try:
+            return self._run(n_steps)
+        finally:
+            numba.set_num_threads(previous)
+
+    def _run(self, n_steps):
         remaining = int(n_steps)
         while remaining > 0:
             done = advance(

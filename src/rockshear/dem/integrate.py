@@ -19,12 +19,13 @@ mid-step velocity, which is exactly what leaves the kinetic energy.
 
 import math
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 from . import state as S
 from .contact import UNSIGNED
 from .noalias import NoAliasCompiler
-from .reductions import largest_value, ordered_sum
+from .reductions import chunk_start, largest_value, ordered_sum
 from .vector import cross, inverse_norm, quaternion_rate, rotate_to_body, rotate_to_world
 
 
@@ -93,16 +94,28 @@ def sum_body_forces(bodies, spheres, pairs, wall_contacts, gravity):
     centroid (o the sphere centre relative to the centroid), once per sphere instead of
     once per contact.
     """
-    first_sphere = bodies.first_sphere.view(UNSIGNED)
-    position, mass, body_force, body_torque = (
+    body_arrays = _gather_arrays(bodies, spheres)
+    _gather_range(body_arrays, _load_arrays(pairs, wall_contacts), gravity, 0, bodies.mass.shape[0])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _gather_arrays(bodies, spheres):
+    """What _gather_range reads and writes besides the contacts' loads."""
+    return (
+        bodies.first_sphere.view(UNSIGNED),
         bodies.position,
         bodies.mass,
         bodies.force,
         bodies.torque,
+        spheres.position,
     )
-    x = spheres.position
-    load_arrays = _load_arrays(pairs, wall_contacts)
-    for b in range(mass.shape[0]):
+
+
+@njit(cache=True, error_model="numpy")
+def _gather_range(body_arrays, load_arrays, gravity, start, stop):
+    """sum_body_forces for bodies start:stop (each body writes only its own rows)."""
+    first_sphere, position, mass, body_force, body_torque, x = body_arrays
+    for b in range(start, stop):
         m = mass[b]
         fx, fy, fz = m * gravity[0], m * gravity[1], m * gravity[2]
         tx, ty, tz = 0.0, 0.0, 0.0
@@ -170,9 +183,27 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
     which deposition needs), while a body in contact is damped on its whole unbalanced force
     as usual, so the damping still vanishes at equilibrium.
     """
-    force, mass, loss = bodies.force, bodies.mass, bodies.translation_loss
-    position, velocity = bodies.position.reshape(-1), bodies.velocity.reshape(-1)
-    for b in range(mass.shape[0]):
+    n = bodies.mass.shape[0]
+    _translation_range(_translation_arrays(bodies), dt, alpha, gravity, damp_gravity, 0, n)
+    accumulators[1] += ordered_sum(bodies.translation_loss, n)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _translation_arrays(bodies):
+    return (
+        bodies.force,
+        bodies.mass,
+        bodies.translation_loss,
+        bodies.position.reshape(-1),
+        bodies.velocity.reshape(-1),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def _translation_range(arrays, dt, alpha, gravity, damp_gravity, start, stop):
+    """translate_bodies for bodies start:stop, without the sum of the losses."""
+    force, mass, loss, position, velocity = arrays
+    for b in range(start, stop):
         loss[b] = _translate_body(
             position,
             velocity,
@@ -186,7 +217,6 @@ def translate_bodies(bodies, dt, alpha, gravity, damp_gravity, accumulators):
             gravity,
             damp_gravity,
         )
-    accumulators[1] += ordered_sum(loss, mass.shape[0])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -270,11 +300,13 @@ def _clump_rotation(quaternion, l, spin, inverse_inertia, dt, t, d):
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
-def _rotation_loop(torque, q, L, w, inertia, loss, first_sphere, dt, alpha, n):
+def _rotation_loop(torque, q, L, w, inertia, loss, first_sphere, dt, alpha, start, stop):
     """Rotation of every body, one damping loss per body; vectorised like
     _advance_single_spheres (flat, distinct arrays). A single sphere takes its closed form:
-    both are computed and the body's kind selects one, so the loop has no branch."""
-    for b in range(n):
+    both are computed and the body's kind selects one, so the loop has no branch. Bodies
+    start:stop (masked to 32 bits, as in _advance_single_spheres: LLVM then proves the 3 b and
+    4 b indices in range and vectorises)."""
+    for b in range(start & 0xFFFFFFFF, stop & 0xFFFFFFFF):
         k, j = 3 * b, 4 * b
         t0, t1, t2 = torque[k], torque[k + 1], torque[k + 2]
         spin = (w[k], w[k + 1], w[k + 2])
@@ -298,44 +330,64 @@ def _rotation_loop(torque, q, L, w, inertia, loss, first_sphere, dt, alpha, n):
 @njit(cache=True, error_model="numpy")
 def rotate_bodies(bodies, dt, alpha, accumulators, track_sphere_orientation):
     n = bodies.mass.shape[0]
-    first_sphere = bodies.first_sphere.view(UNSIGNED)
-    q, w = bodies.quaternion.reshape(-1), bodies.angular_velocity.reshape(-1)
-    _rotation_loop(
+    _rotation_range(_rotation_arrays(bodies), dt, alpha, track_sphere_orientation, 0, n)
+    accumulators[1] += ordered_sum(bodies.rotation_loss, n)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rotation_arrays(bodies):
+    """The flat arrays of _rotation_loop."""
+    return (
         bodies.torque.reshape(-1),
-        q,
+        bodies.quaternion.reshape(-1),
         bodies.angular_momentum.reshape(-1),
-        w,
+        bodies.angular_velocity.reshape(-1),
         bodies.principal_inertia.reshape(-1),
         bodies.rotation_loss,
-        first_sphere,
-        dt,
-        alpha,
-        n,
+        bodies.first_sphere.view(UNSIGNED),
     )
+
+
+@njit(cache=True, error_model="numpy")
+def _rotation_range(arrays, dt, alpha, track_sphere_orientation, start, stop):
+    """rotate_bodies for bodies start:stop, without the sum of the losses."""
+    torque, q, L, w, inertia, loss, first_sphere = arrays
+    _rotation_loop(torque, q, L, w, inertia, loss, first_sphere, dt, alpha, start, stop)
     if track_sphere_orientation:
-        for b in range(n):
+        for b in range(start, stop):
             if first_sphere[b + 1] - first_sphere[b] == 1:
                 _turn_sphere(q, w, b, dt)
-    accumulators[1] += ordered_sum(bodies.rotation_loss, n)
 
 
 @njit(cache=True, error_model="numpy")
 def place_member_spheres(bodies, spheres):
     """World centres and centre velocities of member spheres; returns the largest squared
     displacement since the last neighbour rebuild."""
-    largest = 0.0
-    q, centroid, v, w = (
+    return _placement_range(_placement_arrays(bodies, spheres), 0, bodies.mass.shape[0])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _placement_arrays(bodies, spheres):
+    return (
         bodies.quaternion,
         bodies.position,
         bodies.velocity,
         bodies.angular_velocity,
+        bodies.first_sphere.view(UNSIGNED),
+        spheres.offset,
+        spheres.position,
+        spheres.velocity,
+        spheres.position_at_rebuild,
+        bodies.displacement_sq,
     )
-    first_sphere = bodies.first_sphere.view(UNSIGNED)
-    offset = spheres.offset
-    x, u = spheres.position, spheres.velocity
-    x0 = spheres.position_at_rebuild
-    travel_sq = bodies.displacement_sq
-    for b in range(bodies.mass.shape[0]):
+
+
+@njit(cache=True, error_model="numpy")
+def _placement_range(arrays, start, stop):
+    """place_member_spheres for the members of bodies start:stop."""
+    q, centroid, v, w, first_sphere, offset, x, u, x0, travel_sq = arrays
+    largest = 0.0
+    for b in range(start, stop):
         body_largest = 0.0
         q0, q1, q2, q3 = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
         for s in range(first_sphere[b], first_sphere[b + 1]):
@@ -390,10 +442,12 @@ def body_status(position, velocity, angular_momentum, b, lo, hi):
 
 
 @njit(cache=True, error_model="numpy", pipeline_class=NoAliasCompiler)
-def _advance_single_spheres(body_in, motion, sphere_out, loss, dt, alpha, gravity, flags, n):
+def _advance_single_spheres(
+    body_in, motion, sphere_out, loss, dt, alpha, gravity, flags, start, stop
+):
     """Translation, spin, placement and guards of n single spheres (body b is sphere b),
     vectorised: every result is per body (losses, squared travel since the rebuild), so no
-    value runs across bodies. Returns the number of bodies failing a guard.
+    value runs across bodies. Bodies start:stop; returns the number failing a guard.
 
     Arrays are seen flat (row b of an (n, 3) array starts at 3 b) and distinct (see
     noalias.py); flags = (damp_gravity, domain lo, domain hi).
@@ -404,9 +458,12 @@ def _advance_single_spheres(body_in, motion, sphere_out, loss, dt, alpha, gravit
     translation_loss, rotation_loss = loss
     damp_gravity, lo, hi = flags
     failing = 0
-    # the count masked to 32 bits (more bodies than any memory holds) lets LLVM prove that
-    # no 3 b + d index overflows; otherwise it needs a runtime check per array and gives up
-    for b in range(n & 0xFFFFFFFF):
+    # the first body and the count masked to 32 bits (more bodies than any memory holds) let
+    # LLVM prove that no 3 b + d index overflows; otherwise it needs a runtime check per
+    # array and gives up
+    first = start & 0xFFFFFFFF
+    for i in range((stop - start) & 0xFFFFFFFF):
+        b = first + i
         k = 3 * b
         f0, f1, f2 = force[k], force[k + 1], force[k + 2]
         t0, t1, t2 = torque[k], torque[k + 1], torque[k + 2]
@@ -473,29 +530,140 @@ def move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulat
     first failing body).
     """
     n = bodies.mass.shape[0]
-    gravity, dt = params.gravity, params.dt
     load_arrays = _load_arrays(pairs, wall_contacts)
-    mass, body_force, body_torque = bodies.mass, bodies.force, bodies.torque
-    for b in range(n):
-        sx, sy, sz, t0, t1, t2 = _sphere_loads(load_arrays, b)
-        m = mass[b]
-        body_force[b, 0] = m * gravity[0] + sx
-        body_force[b, 1] = m * gravity[1] + sy
-        body_force[b, 2] = m * gravity[2] + sz
-        body_torque[b, 0], body_torque[b, 1], body_torque[b, 2] = t0, t1, t2
-    lo, hi = params.domain_lo, params.domain_hi
     arrays = single_sphere_arrays(bodies, spheres)
-    flags = (params.damp_gravity, lo, hi)
-    failing = _advance_single_spheres(*arrays, dt, params.local_damping, gravity, flags, n)
-    w = arrays[1][3]
-    if params.track_sphere_orientation:
-        q = bodies.quaternion.reshape(-1)
-        for b in range(n):
-            _turn_sphere(q, w, b, dt)
+    q = bodies.quaternion.reshape(-1)
+    settings = (
+        params.dt,
+        params.local_damping,
+        params.gravity,
+        params.damp_gravity,
+        params.domain_lo,
+        params.domain_hi,
+        params.track_sphere_orientation,
+    )
+    if params.chunks > 1:
+        failing = _single_spheres_chunks(load_arrays, arrays, q, settings, n, params.chunks)
+    else:
+        failing = _single_sphere_range(load_arrays, arrays, q, settings, 0, n)
     accumulators[1] += ordered_sum(bodies.translation_loss, n)
     accumulators[1] += ordered_sum(bodies.rotation_loss, n)
     largest = largest_value(bodies.displacement_sq, n)
     if failing == 0:
         return largest, S.OK, -1
-    status, body = first_failing_body(bodies, lo, hi)  # as the separate stages report it
+    # as the separate stages report it
+    status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
     return largest, status, body
+
+
+@njit(cache=True, error_model="numpy")
+def _single_sphere_range(load_arrays, arrays, q, settings, start, stop):
+    """move_single_spheres' gather and body pass for bodies start:stop (without the sums of
+    the losses); returns the number of bodies failing a guard. settings = (dt, alpha,
+    gravity, damp_gravity, domain lo, domain hi, track_sphere_orientation)."""
+    dt, alpha, gravity, damp_gravity, lo, hi, track = settings
+    mass, body_force, body_torque = arrays[0][0], arrays[0][1], arrays[0][2]
+    for b in range(start, stop):
+        sx, sy, sz, t0, t1, t2 = _sphere_loads(load_arrays, b)
+        m = mass[b]
+        k = 3 * b
+        body_force[k] = m * gravity[0] + sx
+        body_force[k + 1] = m * gravity[1] + sy
+        body_force[k + 2] = m * gravity[2] + sz
+        body_torque[k], body_torque[k + 1], body_torque[k + 2] = t0, t1, t2
+    flags = (damp_gravity, lo, hi)
+    failing = _advance_single_spheres(*arrays, dt, alpha, gravity, flags, start, stop)
+    if track:
+        w = arrays[1][3]
+        for b in range(start, stop):
+            _turn_sphere(q, w, b, dt)
+    return failing
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _single_spheres_chunks(load_arrays, arrays, q, settings, n, chunks):
+    """_single_sphere_range over 0:n in ``chunks`` contiguous chunks, run in parallel (the
+    tuples unpacked and rebuilt: numba passes only arrays and scalars into the loop)."""
+    l0, l1, l2, l3, l4, l5, l6 = load_arrays
+    (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1) = arrays
+    dt, alpha, gravity, damp_gravity, lo, hi, track = settings
+    failing = np.zeros(chunks, np.int64)
+    for c in prange(chunks):
+        failing[c] = _single_sphere_range(
+            (l0, l1, l2, l3, l4, l5, l6),
+            ((a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1)),
+            q,
+            (dt, alpha, gravity, damp_gravity, lo, hi, track),
+            chunk_start(n, chunks, c),
+            chunk_start(n, chunks, c + 1),
+        )
+    return failing.sum()
+
+
+@njit(cache=True, error_model="numpy")
+def _clump_range(arrays, settings, start, stop):
+    """The body passes of a clump scene for bodies start:stop: gather, translation,
+    rotation, member placement (each body reads and writes only its own rows, and its
+    spheres'); returns the largest squared displacement since the rebuild among them.
+    settings = (dt, alpha, gravity, damp_gravity, track_sphere_orientation)."""
+    gather, loads, translation, rotation, placement = arrays
+    dt, alpha, gravity, damp_gravity, track = settings
+    _gather_range(gather, loads, gravity, start, stop)
+    _translation_range(translation, dt, alpha, gravity, damp_gravity, start, stop)
+    _rotation_range(rotation, dt, alpha, track, start, stop)
+    return _placement_range(placement, start, stop)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _clump_chunks(arrays, settings, n, chunks):
+    """_clump_range over 0:n in ``chunks`` contiguous chunks, run in parallel (tuples
+    unpacked and rebuilt, as in _single_spheres_chunks)."""
+    gather, loads, translation, rotation, placement = arrays
+    g0, g1, g2, g3, g4, g5 = gather
+    l0, l1, l2, l3, l4, l5, l6 = loads
+    t0, t1, t2, t3, t4 = translation
+    r0, r1, r2, r3, r4, r5, r6 = rotation
+    p0, p1, p2, p3, p4, p5, p6, p7, p8, p9 = placement
+    dt, alpha, gravity, damp_gravity, track = settings
+    largest = np.zeros(chunks)
+    for c in prange(chunks):
+        largest[c] = _clump_range(
+            (
+                (g0, g1, g2, g3, g4, g5),
+                (l0, l1, l2, l3, l4, l5, l6),
+                (t0, t1, t2, t3, t4),
+                (r0, r1, r2, r3, r4, r5, r6),
+                (p0, p1, p2, p3, p4, p5, p6, p7, p8, p9),
+            ),
+            (dt, alpha, gravity, damp_gravity, track),
+            chunk_start(n, chunks, c),
+            chunk_start(n, chunks, c + 1),
+        )
+    return largest.max()
+
+
+@njit(cache=True, error_model="numpy")
+def move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators):
+    """sum_body_forces, translate_bodies, rotate_bodies and place_member_spheres in
+    params.chunks chunks of bodies run in parallel: the same arithmetic per body, the losses
+    summed afterwards in the same order, so the same bits. Returns the largest squared
+    displacement since the rebuild."""
+    n = bodies.mass.shape[0]
+    arrays = (
+        _gather_arrays(bodies, spheres),
+        _load_arrays(pairs, wall_contacts),
+        _translation_arrays(bodies),
+        _rotation_arrays(bodies),
+        _placement_arrays(bodies, spheres),
+    )
+    settings = (
+        params.dt,
+        params.local_damping,
+        params.gravity,
+        params.damp_gravity,
+        params.track_sphere_orientation,
+    )
+    largest = _clump_chunks(arrays, settings, n, params.chunks)
+    accumulators[1] += ordered_sum(bodies.translation_loss, n)
+    accumulators[1] += ordered_sum(bodies.rotation_loss, n)
+    return largest

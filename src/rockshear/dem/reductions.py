@@ -37,3 +37,10 @@ def largest_value(values, n):
     for k in range(m, n):
         a0 = max(a0, values[k])
     return max(max(a0, a1), max(a2, a3))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def chunk_start(n, chunks, c):
+    """First element of chunk c when 0:n is split into ``chunks`` contiguous chunks (chunk c
+    is chunk_start(c):chunk_start(c + 1)); chunk_start(chunks) = n."""
+    return n * c // chunks

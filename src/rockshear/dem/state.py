@@ -131,6 +131,7 @@ Params = namedtuple(
         "domain_hi",  # (3,) m
         "single_spheres",  # bool: every body is one sphere at its centroid (fused body pass)
         "track_sphere_orientation",  # bool: advance single spheres' quaternions
+        "chunks",  # the parallel passes split their loops in this many chunks (1: serial)
     ],
 )
 
