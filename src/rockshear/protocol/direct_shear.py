@@ -126,6 +126,7 @@ class DirectShearTest:
             local_damping=config["contact"]["local_damping"],
             viscous_damping=config["contact"]["viscous_damping"],
             time_step_safety=config["engine"]["time_step_safety"],
+            threads=config["engine"].get("threads", 1),
         )
         self.top = self.walls["top_plate"]
         self.upper = [self.walls[n] for n in UPPER_BOX]
@@ -517,10 +518,10 @@ class Checkpointer:
         try:
             arrays = test.checkpoint_arrays()
             arrays["checksum"] = np.array(_checksum(arrays))
+            # no fsync: the rename is atomic against a killed process, and a file torn by a
+            # power cut fails its checksum on resume (then the run starts over)
             with open(tmp, "wb") as f:
                 _save(f, **arrays)
-                f.flush()
-                os.fsync(f.fileno())
             os.replace(tmp, self.path)
         except OSError as error:
             tmp.unlink(missing_ok=True)
