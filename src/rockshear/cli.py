@@ -2,7 +2,7 @@
 
 rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
 rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
-rockshear bench [--particles clumps|spheres] [--steps N] [--repeat N] [--json]
+rockshear bench [--particles clumps|spheres] [--parents N] [--threads N] [--repeat N] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
 rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
 """
@@ -77,6 +77,12 @@ def build_parser():
         default=1,
         help="time the steps N times from the same state, report the median (default 1)",
     )
+    for command in (bench,):
+        command.add_argument(
+            "--threads",
+            type=_positive_int,
+            help="numba threads (same results for any count; default engine.threads, bench 1)",
+        )
     export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
     export.add_argument("run", help="run netCDF file")
     export.add_argument("-o", "--output", help="output folder (default: RUN_vtk next to RUN)")
@@ -109,7 +115,9 @@ def _run(args):
     if args.command == "bench":
         from .bench.benchmark import main as bench_main
 
-        bench_main(args.particles, args.steps, args.json, args.parents, args.repeat)
+        bench_main(
+            args.particles, args.steps, args.json, args.parents, args.repeat, args.threads or 1
+        )
         return 0
     if args.command == "export-vtk":
         from pathlib import Path

@@ -75,3 +75,28 @@ def test_bench_rejects_unknown_particle_kind():
     command = [sys.executable, "-m", "rockshear.cli", "bench", "--particles", "cubes"]
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode != 0 and "--particles" in result.stderr
+
+
+def test_the_bench_box_grows_with_the_particle_count_so_the_column_fits():
+    """At 7000 particles the 0.30 x 0.30 m box of 700 held a loose column above its 0.7 m
+    walls; the footprint grows as sqrt(N / 700), so the column keeps its height."""
+    from rockshear.bench.benchmark import N_PARENTS, bench_box, build_scene
+
+    base = bench_box(N_PARENTS)
+    assert (base.length, base.width) == (0.30, 0.30)
+    assert bench_box(40).length == base.length  # never smaller than the 700 box
+    for n in (7000, 30000):
+        box = bench_box(n)
+        assert box.length * box.width == pytest.approx(base.length * base.width * n / N_PARENTS)
+        assert box.height == base.height and box.wall_height == base.wall_height
+    # the placement used to fail: "the column reaches z = 0.705 m, above the box walls"
+    scene, box, walls = build_scene("spheres", 7000)
+    assert len(scene._bodies) == 7000
+    assert box.length == bench_box(7000).length
+
+
+def test_bench_reports_threads_parents_and_peak_memory(cache_env):
+    report = json.loads(_bench(cache_env, "--json", "--particles", "spheres", "--threads", "2"))
+    assert report["parents"] == 40
+    assert report["threads"] == min(2, report["threads"]) >= 1
+    assert 50 < report["max_rss_mb"] < 2000  # the interpreter, numba and the packing

@@ -4,12 +4,17 @@ The packing (about 700 clumps of 4 templates, or as many single spheres, parent 
 0.025-0.035 m, seed fixed) is built once and cached; building it is not timed. The timed
 part runs a fixed number of steps with the upper box and top plate moving in +y at
 0.05 m/s (kn = 1e8 N/m, walls 1e9 N/m, friction 0.6), after one untimed step so that JIT
-compilation is excluded.
+compilation is excluded. ``--parents N`` sets the particle count; the box's footprint grows
+as sqrt(N / 700) (bench_box), so the packing keeps its height at any N. ``--threads`` runs
+the engine on that many numba threads (the same bits); the report gives the process's peak
+resident memory.
 """
 
 import hashlib
 import json
+import math
 import os
+import resource
 import time
 from pathlib import Path
 
@@ -39,12 +44,21 @@ def _cache_dir():
     return Path(root) / "rockshear" / "bench"
 
 
+def bench_box(n_parents=N_PARENTS):
+    """The bench's shear box for ``n_parents`` particles: the 0.30 x 0.30 m footprint of 700
+    grows as sqrt(N / 700) (never below it), so the loose column keeps the height it has at
+    700 (below the 0.7 m walls) and the compacted packing its 0.20 m, at any N."""
+    scale = math.sqrt(max(1.0, n_parents / N_PARENTS))
+    base = ShearBox()
+    return ShearBox(length=base.length * scale, width=base.width * scale, wall_height=0.7)
+
+
 def build_scene(particles="clumps", n_parents=N_PARENTS, seed=SEED):
     """The bench scene before deposition: (scene, box, wall indices)."""
     if particles not in ("clumps", "spheres"):
         raise ValueError(f"--particles must be 'clumps' or 'spheres', got {particles!r}")
     rng = np.random.default_rng(seed)
-    box = ShearBox(wall_height=0.7)
+    box = bench_box(n_parents)
     scene = Scene(*box.domain())
     templates = default_templates()
     for t in templates:
@@ -62,10 +76,11 @@ def build_scene(particles="clumps", n_parents=N_PARENTS, seed=SEED):
     return scene, box, walls
 
 
-def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS):
-    """A Simulation holding the dense packing, from the cache when possible."""
+def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS, threads=1):
+    """A Simulation holding the dense packing, from the cache when possible (the packing
+    is the same for any thread count)."""
     scene, box, walls = build_scene(particles, n_parents)
-    sim = Simulation(scene, damp_gravity=False)
+    sim = Simulation(scene, damp_gravity=False, threads=threads)
     # the key changes with the version, the engine sources and the layout of the state arrays
     layout = ",".join(sorted(sim.state_arrays()))
     recipe = f"{__version__}-{engine_version()}-{particles}-{n_parents}-{SEED}-{layout}"
@@ -115,12 +130,17 @@ def deposit_and_compact(sim, box, walls, progress):
     progress(f"packing ready at t = {sim.time:.3f} s, {sim.step} steps")
 
 
-def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS, repeat=1):
+def run_benchmark(
+    particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS, repeat=1, threads=1
+):
     """Time ``steps`` steps ``repeat`` times, each from the same state (so each repetition
     does exactly the same work) and report the median repetition: on a shared machine the
-    median of several is the figure, a single run may land in a burst of other load."""
+    median of several is the figure, a single run may land in a burst of other load.
+
+    ``max_rss_mb`` is the process's peak resident memory (getrusage), building or loading
+    the packing included: what a run of this size needs."""
     drop_stale_cache()
-    sim, box, walls = dense_packing(particles, progress, n_parents)
+    sim, box, walls = dense_packing(particles, progress, n_parents, threads)
     for name in MOVING_WITH_UPPER_BOX:
         sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
     sim.run(1)  # compile (or load the cache) outside the timing
@@ -151,7 +171,10 @@ def run_benchmark(particles="clumps", steps=20000, progress=print, n_parents=N_P
         "contacts": pair_contacts + wall_contacts,
         "contacts_per_sphere": 2.0 * pair_contacts / n_spheres + wall_contacts / n_spheres,
         "rebuilds": sim.n_rebuilds - rebuilds,
-        "threads": 1,
+        "threads": sim.threads,
+        "parents": int(n_parents),
+        "box_m": [bench_box(n_parents).length, bench_box(n_parents).width],
+        "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
 
 
@@ -166,15 +189,17 @@ def format_report(r):
             f"  body-steps/s        {r['body_steps_per_s']:.3e}",
             f"  contacts/sphere     {r['contacts_per_sphere']:.2f}",
             f"  neighbour rebuilds  {r['rebuilds']}",
+            f"  threads             {r['threads']}",
+            f"  peak memory         {r['max_rss_mb']:.0f} MB (max RSS of the process)",
         ]
     )
 
 
-def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1):
+def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1):
     import sys
 
     def progress(message):
         print(message, file=sys.stderr)
 
-    result = run_benchmark(particles, steps, progress, n_parents, repeat)
+    result = run_benchmark(particles, steps, progress, n_parents, repeat, threads)
     print(json.dumps(result) if as_json else format_report(result))

@@ -333,7 +333,7 @@ def _preparation_simulation(scene, config, scale):
         small = Simulation(scene, **options)
         critical = small.critical_dt / scale**1.5
         dt = min(engine["time_step_safety"] * critical, small.critical_dt)
-    return Simulation(scene, dt=dt, **options)
+    return Simulation(scene, dt=dt, threads=engine.get("threads", 1), **options)
 
 
 def generate_specimen(config, gradation, seed, progress=None):
