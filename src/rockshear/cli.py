@@ -77,7 +77,7 @@ def build_parser():
         default=1,
         help="time the steps N times from the same state, report the median (default 1)",
     )
-    for command in (bench,):
+    for command in (specimen, shear, bench):
         command.add_argument(
             "--threads",
             type=_positive_int,
@@ -147,6 +147,8 @@ def _run(args):
     from .pipeline.config import check_box_fits, load_config
 
     config = load_config(args.config)
+    if args.threads:
+        config["engine"]["threads"] = args.threads
     if args.command == "specimen":
         from .runs import make_specimen
 

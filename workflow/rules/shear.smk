@@ -10,7 +10,7 @@ rule campaign_run:
         stages.job_benchmark("campaign")
     conda:
         "../envs/rockshear.yaml"
-    threads: 1
+    threads: config["engine"]["threads"]
     resources:
         mem_mb=job_mem_mb("campaign"),
         runtime=job_runtime("campaign"),

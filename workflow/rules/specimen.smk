@@ -9,7 +9,7 @@ rule specimen:
         stages.job_benchmark("specimen")
     conda:
         "../envs/rockshear.yaml"
-    threads: 1
+    threads: config["engine"]["threads"]
     resources:
         mem_mb=job_mem_mb("specimen"),
         runtime=job_runtime("specimen"),

@@ -22,13 +22,15 @@ def main(
     checkpoint_minutes=None,
     selected_stiffness=None,
     stream=None,
+    threads=1,
 ):
     """``part``: the shear slice (stages.shear_slice); ``stiffness`` a number or
-    "calibrated" (then read from ``selected_stiffness``)."""
+    "calibrated" (then read from ``selected_stiffness``); ``threads`` the job's cores."""
     config = validate(
         config_from_shear_slice(part, checkpoint_minutes),
         check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
     )
+    config["engine"]["threads"] = int(threads)
     if stiffness == "calibrated":
         with open(selected_stiffness) as f:
             stiffness = float(yaml.safe_load(f)["stiffness"])
@@ -57,4 +59,7 @@ if "snakemake" in globals():
         checkpoint_minutes=sm.config["test"]["checkpoint_minutes"],
         selected_stiffness=getattr(sm.input, "selected_stiffness", None) or None,
         stream=sys.stderr,
+        # the rule's threads (engine.threads, or fewer when --cores is smaller): a runtime
+        # setting, not in the slice, so it triggers no rerun
+        threads=sm.threads,
     )

@@ -12,14 +12,15 @@ from rockshear.pipeline.stages import config_from_specimen_slice
 from rockshear.runs import make_specimen
 
 
-def main(part, gradation, seed, output, stream=None, calibrated_density=None):
+def main(part, gradation, seed, output, stream=None, calibrated_density=None, threads=1):
     """``part``: the specimen slice (stages.specimen_slice); with ``specimen.dry_density:
     calibrated`` the density is read from ``calibrated_density`` (the preparation
-    calibration's choice)."""
+    calibration's choice); ``threads`` the job's cores."""
     config = validate(
         config_from_specimen_slice(part),
         check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
     )
+    config["engine"]["threads"] = int(threads)  # a runtime setting, not in the slice
     if config["specimen"]["dry_density"] == "calibrated":
         with open(calibrated_density) as f:
             config["specimen"]["dry_density"] = float(yaml.safe_load(f)["dry_density"])
@@ -37,4 +38,5 @@ if "snakemake" in globals():
         sm.output[0],
         sys.stderr,
         getattr(sm.input, "calibrated_density", None) or None,
+        threads=sm.threads,
     )

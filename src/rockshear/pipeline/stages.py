@@ -199,6 +199,8 @@ def preparation_runs(config):
 
 # --- slices --------------------------------------------------------------------------------
 RUNTIME_TEST_KEYS = ("normal_stresses_kpa", "checkpoint_minutes", "strict_quality")
+# engine settings that change how fast a run goes, not its results: left out of the slices
+RUNTIME_ENGINE_KEYS = ("threads",)
 
 
 def canonical(value, node=None):
@@ -227,13 +229,19 @@ def _section(config, name):
     return canonical(config[name], schema()["properties"][name])
 
 
+def _engine(config):
+    """The engine section without its runtime keys (a thread count reruns nothing)."""
+    engine = {k: v for k, v in config["engine"].items() if k not in RUNTIME_ENGINE_KEYS}
+    return canonical(engine, schema()["properties"]["engine"])
+
+
 def specimen_slice(config, gradation):
     """What a specimen depends on: its gradation, the specimen recipe, the templates, the
     contact law and the engine settings."""
     gradations = canonical({gradation: config["gradations"][gradation]}, _gradations_schema())
     return {
         "contact": _section(config, "contact"),
-        "engine": _section(config, "engine"),
+        "engine": _engine(config),
         "gradation": gradations,
         "specimen": _section(config, "specimen"),
         "templates": _section(config, "templates"),
@@ -350,7 +358,7 @@ def shear_slice(config):
     return {
         "box": canonical(config["specimen"]["box"], specimen["box"]),
         "contact": _section(config, "contact"),
-        "engine": _section(config, "engine"),
+        "engine": _engine(config),
         "solid_density": canonical(config["specimen"]["solid_density"], specimen["solid_density"]),
         "test": canonical(test, schema()["properties"]["test"]),
     }

@@ -134,6 +134,11 @@ properties:
     properties:
       time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
       dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
+      threads:
+        description: numba threads per run (pair loop, gather, body passes; the same bits for any count). A runtime setting, it reruns nothing; Snakemake gives each job this many cores
+        type: integer
+        minimum: 1
+        default: 1
   test:
     type: object
     default: {}
