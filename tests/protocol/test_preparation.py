@@ -52,11 +52,30 @@ def test_friction_reduction_lowers_the_friction_and_records_it():
     assert m["max_preparation_stress"] <= 5e3
 
 
-def test_radius_expansion_at_full_friction_jams_and_says_how_far_it_got():
+def test_radius_expansion_that_jams_at_full_friction_lowers_it_to_reach_the_target():
     config = tiny_config()
     config["specimen"]["growth_friction"] = 0.6
-    with pytest.raises(RuntimeError, match=r"jammed at .*porosity 0\.\d+.* friction 0.6"):
-        generate_specimen(config, "T", 3)
+    m = generate_specimen(config, "T", 3).metadata
+    assert m["preparation_friction"] < 0.6 and m["friction_lowered_during_preparation"] == 1
+    assert abs(m["porosity_error"]) <= config["specimen"]["porosity_tolerance"]
+
+
+@pytest.mark.slow
+def test_a_frictionless_jam_lets_the_plate_yield_and_records_the_miss_of_the_target():
+    """Parents of 22-28 mm in the 0.10 m box jam frictionless under 12.5 kPa before they
+    reach their size: the plate yields within the bound, and the specimen says by how much
+    it is looser than the target (0.003 here: within the default tolerance of 0.005)."""
+    config = tiny_config()
+    config["gradations"]["T"] = {"d_min": 0.022, "d_max": 0.028}
+    config["specimen"]["preparation_stress_kpa"] = 25.0
+    config["specimen"]["porosity_tolerance"] = 1e-4  # any miss is reported
+    m = generate_specimen(config, "T", 1).metadata
+    assert m["porosity_error"] > 1e-4  # looser than the target: the plate rose
+    assert (
+        f"misses the target {m['target_porosity']:.4f} by {m['porosity_error']:+.4f}"
+        in (m["warnings"])
+    )
+    assert m["max_preparation_stress"] <= 25e3
 
 
 class _Quiet:

@@ -159,7 +159,7 @@ class PlateServo:
         self.integral = 0.0
 
 
-def _grow(sim, history, box, spec, bound, reduce_friction, say):
+def _grow(sim, history, servo, box, spec, bound, say):
     """Radius expansion in the closed box: grow the clumps from ``initial_scale`` to their
     parent size, the plate held at the box height (the target porosity is then met exactly).
 
@@ -170,11 +170,16 @@ def _grow(sim, history, box, spec, bound, reduce_friction, say):
     of ds, so ds must be ~1e-5 by then) and reverses while the stress is above sigma_t, which
     relieves overlaps at once. Within 1e-5 of the parent size the clumps take it.
 
-    A packing that jams below the parent size at this friction stalls at sigma_t. With
-    ``reduce_friction`` the friction is then lowered by ``friction_reduction_factor`` (YADE's
-    triaxial tutorial, with growth as the compaction), otherwise the growth fails with the
-    porosity it reached. Returns the friction used last."""
-    interval_steps = 10
+    A packing that jams below the parent size at this friction stalls at sigma_t or creeps
+    (grows by less than 2e-3 per 0.05 s under load); the friction is then lowered by
+    ``friction_reduction_factor`` (YADE's triaxial tutorial, with growth as the compaction).
+    The two methods differ in the friction they start from: ``growth_friction`` or the
+    particle friction. With the friction below 1e-3, or after ``specimen.max_time``, the
+    plate yields instead: it is servo-held at sigma_t / 2, never below the box height, the
+    growth steered by the plate's stress, and the clumps finish growing in a
+    taller specimen whose miss of the target porosity is recorded. Returns the friction used
+    last."""
+    interval_steps = servo.interval_steps
     rate = 2e-3
     scale = spec["initial_scale"]
     target = 0.5 * bound
@@ -185,19 +190,39 @@ def _grow(sim, history, box, spec, bound, reduce_friction, say):
     window = max(1, int(0.05 / (interval_steps * sim.dt)))  # stall test every 0.05 s
     intervals = 0
     window_start = scale
+    yielding = False
+
+    def yield_plate(reason):
+        porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
+        say(
+            f"{reason} at {scale:.4f} x size (porosity {porosity:.4f}, friction {friction:.3g}, "
+            f"{target / 1e3:g} kPa): the plate yields, the specimen will be looser than the "
+            "target"
+        )
+        return True
+
     while scale < 1.0:
         if sim.time > stop:
-            raise RuntimeError(
-                f"radius expansion: the clumps reached {scale:.4f} x their size in "
-                f"specimen.max_time = {spec['max_time']} s"
-            )
-        largest, _ = history.sample()
-        ds = min(largest_ds, rate * (1.0 - scale)) * (1.0 - largest / target)
+            if yielding:
+                raise RuntimeError(
+                    f"radius expansion: the clumps reached {scale:.4f} x their size in "
+                    f"2 x specimen.max_time = {2 * spec['max_time']} s"
+                )
+            yielding = yield_plate(f"still growing after {spec['max_time']} s")
+            stop = sim.time + spec["max_time"]
+        largest, plate = history.sample()
+        # yielding, the plate's stress steers the growth (the side walls may carry more, up
+        # to 0.8 of the bound, while the packing flows up)
+        steering = plate if yielding and largest < 0.8 * bound else largest
+        ds = min(largest_ds, rate * (1.0 - scale)) * (1.0 - steering / target)
         ds = max(ds, -largest_ds)
         grown = 1.0 if scale + ds > 1.0 - 1e-5 and largest < target else scale + ds
         sim.scale_bodies(grown / scale)
         scale = grown
-        sim.run(interval_steps)
+        if yielding:
+            servo.step(0.5 * target, plate)  # below sigma_t, so that the growth goes on
+        else:
+            sim.run(interval_steps)
         intervals += 1
         if intervals % window:
             continue
@@ -208,21 +233,18 @@ def _grow(sim, history, box, spec, bound, reduce_friction, say):
                 f"t = {sim.time:.2f} s: clumps at {scale:.4f} x size, largest wall stress "
                 f"{largest / 1e3:.1f} kPa, friction {friction:.3g}"
             )
+        if yielding:
+            continue
         # stalled: no growth at all; creeping: loaded and slower than 2e-3 per window (the
         # friction holds the packing: growing through it would take tens of seconds)
-        if reduce_friction and loaded and progress < 2e-3:
+        if loaded and progress < 2e-3 and friction > 1e-3:
             friction *= spec["friction_reduction_factor"]
             sim.set_friction(friction)
             porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
             say(f"jammed at porosity {porosity:.4f}: friction lowered to {friction:.3f}")
-        elif not reduce_friction and progress < 1e-5:
-            porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
-            raise RuntimeError(
-                f"radius expansion: the packing jammed at {scale:.4f} x size (porosity "
-                f"{porosity:.4f}) at friction {friction:g} under {target / 1e3:g} kPa; lower "
-                "specimen.growth_friction, raise specimen.preparation_stress_kpa, or use "
-                "specimen.method: friction_reduction"
-            )
+        elif progress < 1e-5:
+            yielding = yield_plate("jammed")
+    servo.hold()
     return friction
 
 
@@ -416,7 +438,7 @@ def generate_specimen(config, gradation, seed, progress=None):
             f"{first_friction:g} (dt = {sim.dt:.3g} s)"
         )
         sim.set_gravity((0.0, 0.0, 0.0))  # grown in place, then settled under gravity
-        last_friction = _grow(sim, history, box, spec, bound, method == "friction_reduction", say)
+        last_friction = _grow(sim, history, servo, box, spec, bound, say)
         sim.set_gravity((0.0, 0.0, -9.81))
     say(f"prepared at t = {sim.time:.3f} s: largest stress {history.largest / 1e3:.1f} kPa")
     sim.set_friction(contact["friction"])
