@@ -108,6 +108,15 @@ def build_parser():
     makespan.add_argument(
         "--config", help="the campaign's config YAML (the calibration gradation; default C)"
     )
+    makespan.add_argument(
+        "--threads-per-job", type=_positive_int, default=1, help="numba threads per job"
+    )
+    makespan.add_argument(
+        "--parallel-efficiency",
+        type=_positive_float,
+        default=0.7,
+        help="e of the speed-up 1 + (T - 1) e with T threads (default 0.7)",
+    )
     return parser
 
 
@@ -142,6 +151,8 @@ def _run(args):
             args.cores_per_node,
             args.job_overhead_s,
             load_config(args.config) if args.config else None,
+            threads=args.threads_per_job,
+            efficiency=args.parallel_efficiency,
         )
         return 0
     from .pipeline.config import check_box_fits, load_config

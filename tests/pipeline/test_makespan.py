@@ -238,3 +238,23 @@ def test_the_rules_write_the_benchmarks_the_tool_reads():
     benchmarks = [stages.job_benchmark(kind) for kind in stages.JOBS]
     logs = [stages.job_log(kind) for kind in stages.JOBS]
     assert len(set(benchmarks)) == len(benchmarks) and len(set(logs)) == len(logs)
+
+
+def test_threads_per_job_speed_up_simulations_and_take_that_many_cores():
+    from rockshear.pipeline.makespan import threaded, threaded_makespan
+
+    specimen = job_template("specimen").format(gradation="A", seed=1)
+    run = job_template("campaign").format(gradation="A", sigma="50", seed=1)
+    other = "analysis/envelopes"
+    jobs = [Job(specimen, 100.0), Job(run, 200.0, (specimen,)), Job(other, 10.0)]
+    # two threads at efficiency 0.75: simulations 1.75x faster, the rest as it was
+    fast = {j.name: j.seconds for j in threaded(jobs, 2, 0.75)}
+    assert fast == {specimen: pytest.approx(100 / 1.75), run: pytest.approx(200 / 1.75), other: 10}
+    # 4 cores, 2 threads per job: 2 slots; the chain specimen -> run is 300 / 1.75 s
+    assert threaded_makespan(jobs, 4, 2, 0.75) == pytest.approx(300 / 1.75)
+    # on 1 core the threads are capped at 1: the one-thread schedule
+    assert threaded_makespan(jobs, 1, 2, 0.75) == list_schedule(jobs, 1).makespan
+    # perfect efficiency on 2 cores: one slot of 2 cores, every simulation twice as fast
+    assert threaded_makespan(jobs, 2, 2, 1.0) == pytest.approx(150 + 10)
+    with pytest.raises(ValueError, match="efficiency"):
+        threaded(jobs, 2, 1.5)

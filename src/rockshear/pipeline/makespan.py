@@ -29,6 +29,14 @@ On a cluster of K nodes x C cores every job (one core each) also pays a fixed ov
 (``job_overhead_s``, default DEFAULT_JOB_OVERHEAD_S: submission, the scheduler's cycle, the
 job's own Snakemake start and the executor's status polling), counted as occupying its
 core. Memory is not a constraint here (each run needs well under a GB).
+
+Threads (``engine.threads``, ``--threads-per-job T``): the benchmarks are taken as one-thread
+times. With T threads a simulation job (a specimen or a run) takes its time over the
+speed-up 1 + (T - 1) e, e the parallel efficiency (``--parallel-efficiency``; measure it
+with ``rockshear bench --threads``), and Snakemake, every job asking for T cores, runs
+floor(N / T) of them at once on N cores (T capped at N, as Snakemake does). The other jobs
+(aggregation, analysis) keep their time and also take a slot of T cores: a small
+overestimate, they are short.
 """
 
 import csv
@@ -44,6 +52,8 @@ from .config import validate
 
 DEFAULT_JOB_OVERHEAD_S = 30.0
 DEFAULT_CORES_PER_NODE = 2
+# the issue's target for 2 threads (1.7x); not a measurement: pass the measured one
+DEFAULT_PARALLEL_EFFICIENCY = 0.7
 
 
 @dataclass(frozen=True)
@@ -244,6 +254,28 @@ def critical_path(jobs, overhead=0.0):
     return finish[end], chain[::-1]
 
 
+def threaded(jobs, threads, efficiency=DEFAULT_PARALLEL_EFFICIENCY):
+    """The jobs as they run with ``threads`` numba threads each (see the module doc): a
+    simulation job's time over 1 + (threads - 1) * efficiency, the others unchanged."""
+    if threads < 1:
+        raise ValueError(f"threads must be at least 1, got {threads}")
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"parallel efficiency must be in (0, 1], got {efficiency}")
+    speedup = 1.0 + (threads - 1) * efficiency
+    simulations = (*stages.RUN_JOBS, *stages.SPECIMEN_JOBS)
+    return [
+        Job(j.name, j.seconds / speedup, j.deps) if kind_of(j.name) in simulations else j
+        for j in jobs
+    ]
+
+
+def threaded_makespan(jobs, cores, threads, efficiency=DEFAULT_PARALLEL_EFFICIENCY, overhead=0.0):
+    """Makespan on ``cores`` cores with ``threads`` threads per job: floor(cores / T) slots
+    of T = min(threads, cores) cores each."""
+    t = min(threads, cores)
+    return list_schedule(threaded(jobs, t, efficiency), cores // t, overhead).makespan
+
+
 def lower_bound(jobs, cores, overhead=0.0):
     """max(total work / cores, critical path): no schedule on ``cores`` is shorter."""
     work = sum(job.seconds + overhead for job in jobs)
@@ -272,9 +304,11 @@ def report(
     cores_per_node=DEFAULT_CORES_PER_NODE,
     overhead=DEFAULT_JOB_OVERHEAD_S,
     source="",
+    threads=1,
+    efficiency=DEFAULT_PARALLEL_EFFICIENCY,
 ):
     """The text the CLI prints: the campaign's jobs, a table over core counts and one over
-    cluster sizes."""
+    cluster sizes; with ``threads`` > 1 each gets a column with that many threads per job."""
     counts = {k: 0 for k in (*stages.JOBS, "gather", "study", "other")}
     for job in jobs:
         counts[kind_of(job.name)] += 1
@@ -291,7 +325,7 @@ def report(
         "",
         "on N cores (list scheduling, longest job first; no per-job overhead)",
         f"{'cores':>6} {'makespan':>10} {'h:mm:ss':>8} {'bound':>8} {'speed-up':>9} "
-        f"{'efficiency':>10}",
+        f"{'efficiency':>10}" + (f" {f'{threads} threads':>12}" if threads > 1 else ""),
     ]
     for n in cores or default_core_counts(jobs):
         span = list_schedule(jobs, n).makespan
@@ -300,23 +334,37 @@ def report(
         lines.append(
             f"{n:>6} {span:>9.0f}s {_clock(span):>8} {bound:>7.0f}s {speedup:>9.2f} "
             f"{speedup / n:>10.0%}"
+            + (f" {threaded_makespan(jobs, n, threads, efficiency):>11.0f}s" if threads > 1 else "")
         )
     lines += [
         "",
         f"on a cluster of K nodes x {cores_per_node} cores, {overhead:g} s overhead per job",
-        f"{'nodes':>6} {'cores':>6} {'makespan':>10} {'h:mm:ss':>8} {'bound':>8} {'speed-up':>9}",
+        f"{'nodes':>6} {'cores':>6} {'makespan':>10} {'h:mm:ss':>8} {'bound':>8} {'speed-up':>9}"
+        + (f" {f'{threads} threads':>12}" if threads > 1 else ""),
     ]
+    t = min(threads, cores_per_node)  # a job's threads stay on one node
     for k in nodes or [1, 2, 4, 8]:
         n = k * cores_per_node
         span = list_schedule(jobs, n, overhead).makespan
         bound = lower_bound(jobs, n, overhead)
+        with_threads = ""
+        if threads > 1:
+            slots = k * (cores_per_node // t)
+            span_t = list_schedule(threaded(jobs, t, efficiency), slots, overhead).makespan
+            with_threads = f" {span_t:>11.0f}s"
         lines.append(
             f"{k:>6} {n:>6} {span:>9.0f}s {_clock(span):>8} {bound:>7.0f}s {work / span:>9.2f}"
+            + with_threads
         )
     lines.append(
         "(speed-up: total work / makespan; bound: max(work / cores, critical path), "
         "overhead included on the cluster)"
     )
+    if threads > 1:
+        lines.append(
+            f"({threads} threads: simulation jobs at {1 + (threads - 1) * efficiency:.2f}x "
+            f"(parallel efficiency {efficiency:g}), floor(cores / threads) jobs at once)"
+        )
     return "\n".join(lines)
 
 
@@ -327,7 +375,20 @@ def main(
     cores_per_node=DEFAULT_CORES_PER_NODE,
     overhead=DEFAULT_JOB_OVERHEAD_S,
     config=None,
+    threads=1,
+    efficiency=DEFAULT_PARALLEL_EFFICIENCY,
 ):
     """The ``rockshear makespan`` command: prints the report."""
     jobs = campaign_jobs(read_benchmarks(folder), config)
-    print(report(jobs, cores, nodes, cores_per_node, overhead, source=str(folder)))
+    print(
+        report(
+            jobs,
+            cores,
+            nodes,
+            cores_per_node,
+            overhead,
+            source=str(folder),
+            threads=threads,
+            efficiency=efficiency,
+        )
+    )
