@@ -75,3 +75,22 @@ def test_a_template_edit_plans_the_specimens_and_everything_downstream(workdir, 
         "aggregate_calibration": 1,
     }
     assert SIMULATIONS <= set(jobs) and "fig03_stress_strain" in jobs and "export_vtk" in jobs
+
+
+def test_a_smoothing_change_redraws_only_the_figures_compared_with_the_laboratory(workdir):
+    write_config(workdir, lambda c: c.setdefault("analysis", {}).update(smoothing_records=7))
+    jobs = planned_jobs(workdir)
+    assert simulations_and_aggregations(jobs) == {}
+    # the laboratory curves are smoothed too: the figures that compare with them redraw
+    assert {"fig04_envelopes", "fig06_vertical_displacement", "fig11_stiffness_sweep"} <= set(jobs)
+    untouched = {
+        "fig03_stress_strain",
+        "fig07_clump_templates",
+        "fig08_specimen_in_box",
+        "fig10_normal_stress",
+        "fig13_post_shear_layers",
+        "fig14_displacement_vectors",
+        "fig15_force_chains",
+        "export_vtk",
+    }
+    assert not untouched & set(jobs)
