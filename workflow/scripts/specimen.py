@@ -33,7 +33,8 @@ if "snakemake" in globals():
     sys.stderr = open(sm.log[0], "w", buffering=1)
     main(
         sm.params.config,
-        sm.wildcards.gradation,
+        # the preparation calibration's jobs have no gradation wildcard: the slice has one
+        getattr(sm.wildcards, "gradation", None) or next(iter(sm.params.config["gradation"])),
         sm.wildcards.seed,
         sm.output[0],
         sys.stderr,

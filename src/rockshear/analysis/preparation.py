@@ -27,7 +27,8 @@ ROW_COLUMNS = (
 def run_row(ds, smoothing_records, box_width):
     """One run file's measures (mm and kPa, as the laboratory quotes them)."""
     series = ds.swap_dims({"record": "shear_strain"}) if "record" in ds.dims else ds
-    series = series[["shear_stress", "vertical_displacement"]]
+    # one coordinate along the curve: the record's time would conflict between the extremes
+    series = series[["shear_stress", "vertical_displacement"]].reset_coords(drop=True)
     peak = peak_strength(series, smoothing_records)
     dil = dilation(series, smoothing_records, box_width)
     attrs = ds.attrs
