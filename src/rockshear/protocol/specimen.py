@@ -16,9 +16,10 @@ box, with a bounded stress history.
 4. Friction is set to the particle value on every contact and the specimen settles under
    gravity and the plate at ``holding_stress_kpa``.
 
-No wall or plate stress exceeds ``preparation_stress_kpa`` on the way (growth and plate are
-servo-controlled at half of it); the largest is recorded as ``max_preparation_stress`` (Pa),
-with the porosity reached and its miss of the target.
+No wall or plate stress should exceed ``preparation_stress_kpa`` on the way (growth and
+plate are servo-controlled at SERVO_FRACTION of it); the largest is recorded as
+``max_preparation_stress`` (Pa) and warned when above, with the porosity reached and its miss
+of the target.
 """
 
 import numpy as np
@@ -80,6 +81,10 @@ SPECIMEN_WALLS = (
 )
 METHODS = ("radius_expansion", "friction_reduction", "deposit")
 GROWTH_SPEED = 0.01  # m/s, the fastest a clump surface moves while growing
+# growth and plate aim at this fraction of specimen.preparation_stress_kpa: their stress
+# fluctuates up to about twice the aim (radius expansion of gradation C at 0.5: 37-53 kPa
+# under a 50 kPa bound)
+SERVO_FRACTION = 0.4
 
 
 class StressHistory:
@@ -165,7 +170,8 @@ def _grow(sim, history, servo, box, spec, bound, say):
 
     Each interval of ``interval_steps`` the length scale s of every clump changes by
     ds = min(ds_v, r (1 - s)) (1 - sigma / sigma_t), r = 2e-3, ds_v the step at which a
-    surface moves at GROWTH_SPEED, sigma the largest wall stress and sigma_t half the bound:
+    surface moves at GROWTH_SPEED, sigma the largest wall stress and sigma_t = SERVO_FRACTION
+    x the bound:
     the growth slows as the clumps near their size (a jammed packing gains ~1e8 Pa per unit
     of ds, so ds must be ~1e-5 by then) and reverses while the stress is above sigma_t, which
     relieves overlaps at once. Within 1e-5 of the parent size the clumps take it.
@@ -182,7 +188,7 @@ def _grow(sim, history, servo, box, spec, bound, say):
     interval_steps = servo.interval_steps
     rate = 2e-3
     scale = spec["initial_scale"]
-    target = 0.5 * bound
+    target = SERVO_FRACTION * bound
     radius = float(np.mean(sim.spheres.radius)) / scale  # of the grown members
     largest_ds = GROWTH_SPEED * interval_steps * sim.dt / radius
     friction = float(sim.spheres.friction[0])
@@ -269,7 +275,7 @@ def _deposit(sim, history, box, spec, max_time, window=0.05):
 
 
 def _press(sim, history, servo, box, bound, max_time):
-    """Compaction by the plate at half the bound down to the box height, or until the
+    """Compaction by the plate at SERVO_FRACTION x the bound down to the box height, or until the
     deposit stands still under it (the plate moves less than 1e-5 m in 0.05 s with the
     unbalanced-force ratio below 0.05), or the time limit."""
     stop = sim.time + max_time
@@ -278,7 +284,7 @@ def _press(sim, history, servo, box, bound, max_time):
     last = float(sim.walls.centre[servo.top, 2])
     while sim.time < stop and float(sim.walls.centre[servo.top, 2]) > box.height + 1e-9:
         _, plate = history.sample()
-        servo.step(0.5 * bound, plate)
+        servo.step(SERVO_FRACTION * bound, plate)
         k += 1
         if k % check == 0:
             height = float(sim.walls.centre[servo.top, 2])
