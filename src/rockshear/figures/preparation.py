@@ -52,5 +52,7 @@ def preparation_figure(table):
             ax.set_ylabel(label)
             ax.set_title(f"gradation {g}")
         axes[0, col].legend(fontsize="small")
-    fig.suptitle("Preparation study: replicate means, 95 % intervals of the mean")
+    fig.suptitle(
+        "Preparation study\nreplicate means, 95 % intervals of the mean", fontsize="medium"
+    )
     return fig
