@@ -10,7 +10,8 @@ specimen:
   solid_density: 2650.0
   distribution: gaussian
   box: {length: 0.30, width: 0.30, height: 0.20, wing_length: 0.06}
-  deposition_friction: 0.0   # lowered while depositing and compacting, to reach the density
+  method: radius_expansion   # clumps grown in the closed box (docs/preparation.md)
+  preparation_stress_kpa: 50 # no wall or plate stress above the lowest test stress
 contact:               # Table 2: ball kn = ks = 1e8 N/m, friction 0.6, walls 10x stiffer, frictionless
   stiffness: 1.0e+8
   friction: 0.6
