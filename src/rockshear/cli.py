@@ -5,12 +5,17 @@ rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiff
 rockshear bench [--particles clumps|spheres] [--parents N] [--threads N] [--repeat N] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
 rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
+
+Progress goes to stderr through the "rockshear" logger: -q shows only warnings, -v adds
+debug messages.
 """
 
 import argparse
+import logging
 import math
 import sys
 
+from . import __version__
 from .dem.engine import SimulationError
 from .errors import OutputError, QualityError
 
@@ -39,6 +44,16 @@ def build_parser():
         prog="rockshear", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument(
+        "--version", action="version", version=f"%(prog)s {__version__}", help="print the version"
+    )
+    verbosity = parser.add_mutually_exclusive_group()
+    verbosity.add_argument(
+        "-v", "--verbose", action="store_true", help="more progress output (debug messages)"
+    )
+    verbosity.add_argument(
+        "-q", "--quiet", action="store_true", help="no progress output, only warnings and errors"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     specimen = sub.add_parser("specimen", help="generate a specimen (clumps in the shear box)")
@@ -51,7 +66,12 @@ def build_parser():
     shear = sub.add_parser("shear", help="consolidate and shear a specimen")
     shear.add_argument("specimen", help="specimen netCDF file")
     shear.add_argument("--config", help="workflow config YAML (default: built-in defaults)")
-    shear.add_argument("--normal-stress-kpa", type=_positive_float, required=True)
+    shear.add_argument(
+        "--normal-stress-kpa",
+        type=_positive_float,
+        required=True,
+        help="target normal stress held by the servo during shearing, kPa",
+    )
     shear.add_argument(
         "--stiffness", type=_positive_float, default=None, help="particle kn = ks, N/m"
     )
@@ -65,7 +85,12 @@ def build_parser():
     )
 
     bench = sub.add_parser("bench", help="time the DEM engine on a dense shear-box packing")
-    bench.add_argument("--particles", choices=("clumps", "spheres"), default="clumps")
+    bench.add_argument(
+        "--particles",
+        choices=("clumps", "spheres"),
+        default="clumps",
+        help="clumped particles or single spheres (default clumps)",
+    )
     bench.add_argument("--steps", type=_positive_int, default=20000, help="timed steps")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument(
@@ -186,8 +211,35 @@ def _run(args):
     return 0
 
 
+class _StderrHandler(logging.StreamHandler):
+    """Writes to the sys.stderr of the moment (a test's capture, a redirected stream)."""
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):
+        pass
+
+
+_HANDLER = _StderrHandler()
+_HANDLER.setFormatter(logging.Formatter("%(message)s"))
+
+
+def configure_logging(verbose=False, quiet=False):
+    """The "rockshear" logger for the command line: plain lines on stderr, INFO by default,
+    DEBUG with -v, WARNING with -q. Library users configure logging themselves."""
+    logger = logging.getLogger("rockshear")
+    if _HANDLER not in logger.handlers:
+        logger.addHandler(_HANDLER)
+    logger.setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
+    return logger
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    configure_logging(args.verbose, args.quiet)
     try:
         return _run(args)
     except (ValueError, FileNotFoundError, OutputError) as error:

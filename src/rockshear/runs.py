@@ -3,6 +3,7 @@ file, with progress on stderr, checkpoints and resume. Physics stays in `protoco
 
 import hashlib
 import json
+import logging
 import os
 import sys
 import time
@@ -25,26 +26,46 @@ from .protocol.specimen import generate_specimen
 from .store import io
 from .store.provenance import engine_version
 
+logger = logging.getLogger(__name__)
+
 
 class Progress:
-    """One status line on stderr: redrawn in a terminal, a line every ``every`` s in a log."""
+    """One status line on stderr: redrawn in a terminal, a line every ``every`` s in a log.
+
+    Without a ``stream`` the lines go through the ``rockshear.runs`` logger (INFO, warnings
+    at WARNING), so ``rockshear -q`` or ``logging.getLogger("rockshear").setLevel(...)``
+    silences them; with one they are written to it as they are.
+    """
 
     def __init__(self, label, stream=None, every=10.0):
         self.label = label
-        self.stream = stream or sys.stderr
-        self.tty = getattr(self.stream, "isatty", lambda: False)()
+        self.stream = stream
+        self.tty = getattr(stream or sys.stderr, "isatty", lambda: False)()
         self.every = 0.5 if self.tty else every
         self.last = 0.0
         self.started = time.monotonic()
         self.steps_at_start = None
 
-    def say(self, message):
+    def say(self, message, level=logging.INFO):
         """A line of its own (over the status line in a terminal)."""
         prefix = "\r\033[K" if self.tty else ""
+        if self.stream is None:
+            if not logger.isEnabledFor(level):
+                return
+            if prefix:
+                sys.stderr.write(prefix)
+            logger.log(level, f"{self.label}: {message}")
+            return
         self.stream.write(f"{prefix}{self.label}: {message}\n")
         self.stream.flush()
 
+    def warn(self, message):
+        """A "warning: ..." line, at WARNING through the logger."""
+        self.say(f"warning: {message}", logging.WARNING)
+
     def update(self, phase, a, b, sim=None):
+        if self.stream is None and not logger.isEnabledFor(logging.INFO):
+            return
         now = time.monotonic()
         if now - self.last < self.every:
             return
@@ -62,10 +83,14 @@ class Progress:
                 text += f", {(sim.step - self.steps_at_start) / elapsed:.0f} steps/s"
             if np.isfinite(eta):
                 text += f", {eta / 60:.1f} min left"
+        if self.stream is None and not self.tty:
+            logger.info(f"{self.label}: {text}")
+            return
+        stream = self.stream or sys.stderr  # a terminal's status line: redrawn, not logged
         end = "" if self.tty else "\n"
         prefix = "\r\033[K" if self.tty else ""
-        self.stream.write(f"{prefix}{self.label}: {text}{end}")
-        self.stream.flush()
+        stream.write(f"{prefix}{self.label}: {text}{end}")
+        stream.flush()
 
 
 def check_output(output, inputs=(), overwrite=False):
@@ -129,7 +154,7 @@ class OutputLock:
         output = Path(output)
         self.output = output
         self.path = output.with_name(output.name + ".lock")
-        self.warn = warn or (lambda message: print(f"warning: {message}", file=sys.stderr))
+        self.warn = warn or (lambda message: logger.warning(f"warning: {message}"))
         self.held = False
 
     @staticmethod
@@ -224,7 +249,7 @@ def make_specimen(config, gradation, seed, output, stream=None, overwrite=False)
     check_output(output, overwrite=overwrite)
     check_free_space(output, 0)  # a specimen file is small: the margin
     progress = Progress(f"specimen {gradation} seed {seed}", stream)
-    with OutputLock(output, lambda message: progress.say(f"warning: {message}")):
+    with OutputLock(output, progress.warn):
         return _make_specimen(config, gradation, seed, output, progress)
 
 
@@ -284,7 +309,7 @@ def run_direct_shear(
     check_free_space(output, expected_run_bytes(config, specimen))
     label = f"shear {specimen.gradation} {normal_stress_kpa:g} kPa k={stiffness:g}"
     progress = _ShearProgress(label, stream)
-    with OutputLock(output, lambda message: progress.say(f"warning: {message}")):
+    with OutputLock(output, progress.warn):
         return _shear(
             config,
             specimen,
@@ -306,8 +331,8 @@ def _resumable(checkpoint_path, progress):
     except CorruptCheckpoint as error:
         aside = checkpoint_path.with_name(checkpoint_path.name + ".corrupt")
         os.replace(checkpoint_path, aside)
-        progress.say(
-            f"warning: checkpoint {checkpoint_path} is corrupt ({error}); moved to {aside}, "
+        progress.warn(
+            f"checkpoint {checkpoint_path} is corrupt ({error}); moved to {aside}, "
             "starting from the beginning"
         )
         return None
@@ -332,7 +357,7 @@ def _shear(
         checkpoint_path,
         config["test"]["checkpoint_minutes"],
         interrupt_after_checkpoints,
-        warn=lambda message: progress.say(f"warning: {message}"),
+        warn=progress.warn,
     )
     key = run_key(config, specimen, normal_stress_kpa, stiffness)
     test.state["run_key"] = key
@@ -372,7 +397,7 @@ def _shear(
         progress.say(f"{stop}; continue with --resume")
         raise
     for warning in test.state["warnings"]:
-        progress.say(f"warning: {warning}")
+        progress.warn(warning)
     # the shear slice holds the box: figures and VTK draw it without the specimen file
     dataset = io.run_dataset(test, specimen_path, stages.shear_slice(config), RECORDED)
     io.write_atomically(dataset, output)
@@ -382,7 +407,7 @@ def _shear(
     quality = str(dataset.attrs["quality"])
     if quality != "passed":
         for reason in quality.removeprefix("failed: ").split("; "):
-            progress.say(f"quality gate failed: {reason}")
+            progress.say(f"quality gate failed: {reason}", logging.WARNING)
         if strict or config["test"]["strict_quality"]:
             raise QualityError(f"{output}: run marked {quality}")
     return dataset

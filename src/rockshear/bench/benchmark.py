@@ -12,6 +12,7 @@ resident memory.
 
 import hashlib
 import json
+import logging
 import math
 import os
 import resource
@@ -29,6 +30,8 @@ from ..protocol.packing import place_clumps_in_column
 from ..protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
 from ..protocol.templates import default_templates
 from ..store.provenance import engine_version
+
+logger = logging.getLogger(__name__)
 
 SHEAR_VELOCITY = 0.05  # m/s
 PARTICLE_STIFFNESS = 1e8  # N/m
@@ -196,10 +199,5 @@ def format_report(r):
 
 
 def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1):
-    import sys
-
-    def progress(message):
-        print(message, file=sys.stderr)
-
-    result = run_benchmark(particles, steps, progress, n_parents, repeat, threads)
+    result = run_benchmark(particles, steps, logger.info, n_parents, repeat, threads)
     print(json.dumps(result) if as_json else format_report(result))
