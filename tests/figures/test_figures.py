@@ -128,3 +128,43 @@ def test_fast_shearing_is_stamped_a_smoke_test(campaign):
         texts = " ".join(t.get_text() for t in figure.texts)
         assert ("smoke test, not results" in texts) is stamped
         assert ("inertial number 0.0042 > 0.001" in figure.get_supxlabel()) is stamped
+
+
+def _with_one_failed_run(campaign):
+    """The campaign with run (B, 100 kPa, replicate 2) failed, the others passed."""
+    quality = np.full((2, 3, 2), "passed", dtype=object)
+    quality[1, 1, 1] = "failed: normal stress error mean 0.09 > 0.02"
+    dims = ("gradation", "normal_stress", "replicate")
+    return campaign.assign(quality=(dims, quality.astype(str)))
+
+
+def _dem_curves(ax):
+    """The DEM curves of a panel: labelled "<stress> kPa..." (not the lab, not targets)."""
+    return [line for line in ax.lines if line.get_label().split(",")[0].endswith(" kPa")]
+
+
+def test_a_failed_run_is_drawn_dashed_and_the_figure_says_so(campaign):
+    marked = _with_one_failed_run(campaign)
+    reference = read_study_reference(STUDY)
+    for draw in (
+        curves.fig03_stress_strain,
+        lambda ds: curves.fig06_vertical_displacement(ds, reference),
+        curves.fig10_normal_stress,
+    ):
+        figure = draw(marked)
+        a, b = figure.axes[:2]
+        assert [line.get_linestyle() for line in _dem_curves(b)].count("--") == 1
+        dashed = next(line for line in _dem_curves(b) if line.get_linestyle() == "--")
+        assert dashed.get_label() == "100 kPa, 1 of 2 failed"
+        assert "--" not in [line.get_linestyle() for line in _dem_curves(a)]
+        assert "dashed: failed a quality gate" in figure.get_supxlabel()
+        legend = [t.get_text() for t in b.get_legend().get_texts()]
+        assert "100 kPa, 1 of 2 failed" in legend
+        # without quality, or all passed: nothing dashed, no note
+        for ds in (campaign, marked.assign(quality=marked["quality"].where(False, "passed"))):
+            plain = draw(ds)
+            styles = [line.get_linestyle() for ax in plain.axes for line in _dem_curves(ax)]
+            assert len(styles) == 6 and "--" not in styles
+            assert "failed" not in plain.get_supxlabel()
+    titles = [ax.get_title() for ax in curves.fig12_dem_vs_lab(marked, reference).axes]
+    assert "B, 100 kPa, 1 of 2 failed" in titles

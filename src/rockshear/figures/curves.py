@@ -1,8 +1,11 @@
 """The study's curve figures (3, 4, 5, 6, 10, 11, 12) from the aggregated datasets.
 
 Colours from cividis (its lightness rises monotonically), line styles and markers tell the
-series apart, so the figures survive grayscale print. Each function returns a Figure; the
-rule scripts write the files.
+series apart, so the figures survive grayscale print. Plain dashes are kept for the runs
+that failed a quality gate (the dataset's per-run ``quality`` starts with "failed"): such a
+curve is drawn dashed, its legend entry says "failed" and the figure carries the note
+"dashed: failed a quality gate". Each function returns a Figure; the rule scripts write the
+files.
 """
 
 import textwrap
@@ -13,7 +16,10 @@ from matplotlib.figure import Figure
 
 from ..analysis.strength import apparent_friction_angle, power_law, smoothed
 
-STYLES = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
+# no plain dashes among the series' styles: they mark the failed runs
+STYLES = ["-", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1))]
+FAILED_STYLE = "--"
+FAILED_NOTE = "dashed: failed a quality gate"
 MARKERS = ["o", "s", "^", "D", "v", "P"]
 
 
@@ -37,6 +43,33 @@ def _panels(n, width=4.0, height=3.2, rows=1, sharey=True):
     return fig, axes[:n]
 
 
+def failed_runs(ds, **where):
+    """(failed, runs): how many of the runs behind one curve failed a quality gate (their
+    ``quality`` starts with "failed"), and how many runs there are; (0, 0) without quality."""
+    if "quality" not in ds:
+        return 0, 0
+    values = [str(v) for v in np.atleast_1d(ds["quality"].sel(**where).values).ravel()]
+    runs = [v for v in values if v]  # "": no such run
+    return sum(v.startswith("failed") for v in runs), len(runs)
+
+
+def _style(k, failed):
+    """Series k's line style, or plain dashes when a run behind it failed."""
+    return FAILED_STYLE if failed else STYLES[k % len(STYLES)]
+
+
+def _failed_label(label, failed, runs):
+    if not failed:
+        return label
+    return f"{label}, failed" if failed == runs else f"{label}, {failed} of {runs} failed"
+
+
+def _note_failed(fig, failed, runs):
+    """The figure-wide note under the panels when any drawn run failed a quality gate."""
+    if failed:
+        fig.supxlabel(f"{FAILED_NOTE} ({failed} of {runs} runs)", fontsize=7, color="0.2")
+
+
 def _mean_curve(ds, name, **where):
     curve = ds[name].sel(**where)
     return curve.mean("replicate") if "replicate" in curve.dims else curve
@@ -46,21 +79,29 @@ def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
     gradations = [str(g) for g in ds["gradation"].values]
     fig, axes = _panels(len(gradations))
     stresses = ds["normal_stress"].values
+    all_failed = all_runs = 0
     for ax, g in zip(axes, gradations, strict=True):
+        panel_failed = 0
         for k, sn in enumerate(stresses):
             curve = smoothed(_mean_curve(ds, name, gradation=g, normal_stress=sn), smoothing)
+            failed, runs = failed_runs(ds, gradation=g, normal_stress=sn)
             ax.plot(
                 100 * curve["shear_strain"],
                 curve * scale,
                 color=colour(k, len(stresses)),
-                linestyle=STYLES[k % len(STYLES)],
-                label=f"{sn:g} kPa",
+                linestyle=_style(k, failed),
+                label=_failed_label(f"{sn:g} kPa", failed, runs),
             )
+            panel_failed += failed
+            all_failed, all_runs = all_failed + failed, all_runs + runs
         ax.set_title(f"gradation {g}")
         ax.set_xlabel("shear strain (%)")
         ax.grid(alpha=0.3)
+        if panel_failed:  # its own legend: which of its curves failed
+            ax.legend(title="normal stress", fontsize="small")
     axes[0].set_ylabel(ylabel)
     axes[-1].legend(title="normal stress", fontsize="small")
+    _note_failed(fig, all_failed, all_runs)
     return fig, axes
 
 
@@ -241,15 +282,18 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
     stresses = calibration["normal_stress"].values
     fig, axes = _panels(len(stresses), sharey=False, rows=1 if len(stresses) < 4 else 2)
     stiffness = calibration["stiffness"].values
+    all_failed = all_runs = 0
     for ax, sn in zip(axes, stresses, strict=True):
         for k, kn in enumerate(stiffness):
             curve = _mean_curve(calibration, "shear_stress", stiffness=kn, normal_stress=sn)
+            failed, runs = failed_runs(calibration, stiffness=kn, normal_stress=sn)
+            all_failed, all_runs = all_failed + failed, all_runs + runs
             ax.plot(
                 100 * curve["shear_strain"],
                 curve / 1e3,
                 color=colour(k, len(stiffness)),
-                linestyle=STYLES[k % len(STYLES)],
-                label=f"k = {kn:.0e} N/m",
+                linestyle=_style(k, failed),
+                label=_failed_label(f"k = {kn:.0e} N/m", failed, runs),
             )
         _lab_line(ax, reference, gradation, sn, calibration["shear_strain"])
         ax.set_title(f"gradation {gradation}, {sn:g} kPa")
@@ -257,6 +301,7 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
         ax.set_ylabel("shear stress (kPa)")
         ax.grid(alpha=0.3)
     axes[-1].legend(fontsize="x-small")
+    _note_failed(fig, all_failed, all_runs)
     return fig
 
 
@@ -274,7 +319,10 @@ def fig12_dem_vs_lab(campaign, reference):
             curve = _mean_curve(campaign, "shear_stress", gradation=g, normal_stress=sn)
             ax.plot(100 * curve["shear_strain"], curve / 1e3, "0.3", label="DEM")
             _lab_line(ax, reference, g, sn, campaign["shear_strain"])
-            ax.set_title(f"{g}, {sn:g} kPa", fontsize="medium")
+            failed, runs = failed_runs(campaign, gradation=g, normal_stress=sn)
+            # the laboratory is dashed here: a failed run is named in the panel's title
+            title = f"{g}, {sn:g} kPa"
+            ax.set_title(_failed_label(title, failed, runs), fontsize="medium")
             ax.set_xlabel("shear strain (%)")
             ax.set_ylabel("shear stress (kPa)")
             ax.grid(alpha=0.3)

@@ -43,8 +43,8 @@ def mark_smoke_test(fig, inertial_number, limit=QUASI_STATIC_LIMIT):
         zorder=10,
     )
     note = f"{SMOKE_TEST}: inertial number {inertial_number:.2g} > {limit:g} (not quasi-static)"
-    if fig.get_supxlabel():  # the figure has its own: keep it, put the note in a corner
-        fig.text(0.005, 0.005, note, ha="left", va="bottom", fontsize=7, color="0.2")
-    else:  # a figure-wide x label: constrained layout keeps room for it below the axes
-        fig.supxlabel(note, fontsize=7, color="0.2")
+    # a figure-wide x label: constrained layout keeps room for it below the axes; a note
+    # already there (the failed runs') stays, this one goes on a line of its own
+    existing = fig.get_supxlabel()
+    fig.supxlabel(f"{existing}\n{note}" if existing else note, fontsize=7, color="0.2")
     return True
