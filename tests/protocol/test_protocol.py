@@ -217,3 +217,14 @@ def test_missing_specimen_file_is_refused_naming_it(config_file, tmp_path):
     )
     assert out.returncode != 0 and "SPECIMEN" in out.stderr and "nope.nc" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_snapshots_carry_clump_velocities_the_upper_half_moving_with_the_upper_box(tiny_run_file):
+    ds = xr.open_dataset(tiny_run_file)
+    assert ds["body_velocity"].attrs["units"] == "m/s"
+    last = ds.sizes["snapshot"] - 1
+    z = ds["body_position"].values[last, :, 2]
+    vy = ds["body_velocity"].values[last, :, 1]
+    plane = 0.5 * TINY["specimen"]["box"]["height"]
+    v = TINY["test"]["shear_velocity"]
+    assert vy[z > plane + 0.01].mean() > vy[z < plane - 0.01].mean() + 0.2 * v

@@ -415,6 +415,7 @@ class DirectShearTest:
                 "body_position": centres.copy(),
                 "body_quaternion": sim.bodies.quaternion.copy(),
                 "body_displacement": centres - self.reference_position,
+                "body_velocity": sim.bodies.velocity.copy(),
                 "contact_body1": b1,
                 "contact_body2": b2,
                 "contact_point": point,

@@ -200,8 +200,15 @@ def run_dataset(test, specimen_path, config_slice, recorded):
                 ("snapshot", "body", "xyz"),
                 "m",
             ),
+            (
+                "body_velocity",
+                "clump centroid velocity (leapfrog half step before the snapshot)",
+                ("snapshot", "body", "xyz"),
+                "m/s",
+            ),
         ):
-            data[name] = variable(dims, np.stack([s[name] for s in snaps]), units, long_name)
+            if all(name in s for s in snaps):  # a checkpoint of an older run may lack one
+                data[name] = variable(dims, np.stack([s[name] for s in snaps]), units, long_name)
         counts = [len(s["contact_normal_force"]) for s in snaps]
         data["snapshot_contact_count"] = variable(
             ("snapshot",),
