@@ -8,6 +8,7 @@ import pytest
 import xarray as xr
 
 from rockshear.analysis import strength as analysis
+from rockshear.analysis.aggregate import with_quality
 from rockshear.analysis.lab import read_study_reference
 from rockshear.figures import curves
 from synthetic import STRAIN, STUDY, softening_curve
@@ -168,3 +169,24 @@ def test_a_failed_run_is_drawn_dashed_and_the_figure_says_so(campaign):
             assert "failed" not in plain.get_supxlabel()
     titles = [ax.get_title() for ax in curves.fig12_dem_vs_lab(marked, reference).axes]
     assert "B, 100 kPa, 1 of 2 failed" in titles
+
+
+def test_failed_runs_are_open_markers_in_the_strength_figures(campaign):
+    reference = read_study_reference(STUDY)
+    marked = _with_one_failed_run(campaign)
+    strength = analysis.strength_table(marked, 5, 0.02)
+    fits = analysis.envelope_fits(strength, reference)
+    strength = with_quality(strength, marked)
+    for figure in (
+        curves.fig04_envelopes(
+            strength, fits, analysis.bootstrap_envelope(strength, 20), reference
+        ),
+        curves.fig05_friction_angles(strength, fits, reference),
+    ):
+        ax = figure.axes[0]
+        open_markers = [line for line in ax.lines if line.get_markerfacecolor() == "none"]
+        assert len(open_markers) == 1 and len(open_markers[0].get_xdata()) == 1
+        assert open_markers[0].get_xdata()[0] == 100.0
+        assert open_markers[0].get_label() == "DEM B: open, failed a quality gate"
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "DEM B: open, failed a quality gate" in legend

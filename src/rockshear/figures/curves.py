@@ -70,6 +70,24 @@ def _note_failed(fig, failed, runs):
         fig.supxlabel(f"{FAILED_NOTE} ({failed} of {runs} runs)", fontsize=7, color="0.2")
 
 
+def _run_points(ax, runs, x, y, marker, shade, label):
+    """A gradation's runs as markers: filled, or open for the runs that failed a quality gate
+    (the strength table's ``quality`` column starts with "failed")."""
+    failed = runs["quality"].astype(str).str.startswith("failed") if "quality" in runs else None
+    if failed is None or not failed.any():
+        ax.plot(runs[x], runs[y], marker, color=shade, label=label)
+        return
+    ax.plot(runs.loc[~failed, x], runs.loc[~failed, y], marker, color=shade, label=label)
+    ax.plot(
+        runs.loc[failed, x],
+        runs.loc[failed, y],
+        marker,
+        color=shade,
+        markerfacecolor="none",
+        label=f"{label}: open, failed a quality gate",
+    )
+
+
 def _mean_curve(ds, name, **where):
     curve = ds[name].sel(**where)
     return curve.mean("replicate") if "replicate" in curve.dims else curve
@@ -201,9 +219,7 @@ def fig04_envelopes(strength, fits, bands, reference):
                 color=shade,
                 alpha=0.2,
             )
-        ax.plot(
-            runs["normal_stress_kpa"], runs["peak_kpa"], MARKERS[k], color=shade, label=f"DEM {g}"
-        )
+        _run_points(ax, runs, "normal_stress_kpa", "peak_kpa", MARKERS[k], shade, f"DEM {g}")
         a, b = dem.loc[g, ["a", "b"]]
         ax.plot(grid, power_law(grid, a, b), "-", color=shade, label=_fit_label(g, dem.loc[g]))
         if g in lab.index:
@@ -234,12 +250,14 @@ def fig05_friction_angles(strength, fits, reference):
     for k, g in enumerate(gradations):
         shade = colour(k, len(gradations))
         runs = strength[strength["gradation"] == g]
-        ax.plot(
-            runs["normal_stress_kpa"],
-            runs["apparent_friction_angle_deg"],
+        _run_points(
+            ax,
+            runs,
+            "normal_stress_kpa",
+            "apparent_friction_angle_deg",
             MARKERS[k],
-            color=shade,
-            label=f"DEM {g}",
+            shade,
+            f"DEM {g}",
         )
         a, b = dem.loc[g, ["a", "b"]]
         ax.plot(grid, apparent_friction_angle(power_law(grid, a, b), grid), "-", color=shade)
