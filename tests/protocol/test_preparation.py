@@ -42,6 +42,7 @@ def test_each_method_meets_the_target_porosity_within_the_tolerance(prepared):
     assert m["unbalanced_force_ratio"] < config["specimen"]["settle_unbalanced_force_ratio"]
 
 
+@pytest.mark.slow
 def test_friction_reduction_lowers_the_friction_and_records_it():
     config = tiny_config()
     config["specimen"]["method"] = "friction_reduction"
@@ -52,6 +53,7 @@ def test_friction_reduction_lowers_the_friction_and_records_it():
     assert m["max_preparation_stress"] <= 5e3
 
 
+@pytest.mark.slow
 def test_radius_expansion_that_jams_at_full_friction_lowers_it_to_reach_the_target():
     config = tiny_config()
     config["specimen"]["growth_friction"] = 0.6
