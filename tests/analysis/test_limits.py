@@ -12,13 +12,20 @@ from rockshear.analysis.limits import limits_table, shear_zone_porosity, void_ra
 BOX = {"length": 0.3, "width": 0.3, "height": 0.2, "wing_length": 0.06}
 
 
-def run_with_bodies(z, diameter, delta):
+def run_with_bodies(z, diameter, delta, y=None):
     n = len(z)
     position = np.zeros((1, n, 3))
+    position[0, :, 1] = 0.15 if y is None else y
     position[0, :, 2] = z
+    quaternion = np.zeros((1, n, 4))
+    quaternion[..., 0] = 1.0
     return xr.Dataset(
         {
             "body_position": (("snapshot", "body", "xyz"), position),
+            "body_quaternion": (("snapshot", "body", "quaternion"), quaternion),
+            "sphere_body": (("sphere",), np.arange(n)),
+            "sphere_offset": (("sphere", "xyz"), np.zeros((n, 3))),
+            "sphere_radius": (("sphere",), np.full(n, 0.5 * diameter)),
             "parent_diameter": (("body",), np.full(n, diameter)),
             "snapshot_time": (("snapshot",), [1.0]),
             "time": (("record",), [0.0, 2.0]),
@@ -28,11 +35,12 @@ def run_with_bodies(z, diameter, delta):
     )
 
 
-def test_shear_zone_porosity_counts_the_clumps_centred_in_the_band_over_the_overlap():
+def test_shear_zone_porosity_counts_the_solid_inside_the_band_over_the_overlap():
     d, delta = 0.03, 0.03
     inside = np.full(40, 0.1)  # on the shear plane
-    outside = np.array([0.1 + 2.0 * d, 0.1 - 2.0 * d])  # beyond the 3-diameter band
-    run = run_with_bodies(np.concatenate([inside, outside]), d, delta)
+    outside = np.array([0.1 + 2.0 * d, 0.1 - 2.0 * d, 0.1, 0.1])  # beyond the band ...
+    y = np.concatenate([np.full(42, 0.15), [0.01, 0.31]])  # ... or beyond the overlap
+    run = run_with_bodies(np.concatenate([inside, outside]), d, delta, y)
     solid = 40 * np.pi / 6 * d**3
     expected = 1.0 - solid / (0.3 * (0.3 - delta) * 3 * d)
     assert shear_zone_porosity(run, 3.0) == pytest.approx(expected, rel=1e-12)
@@ -48,3 +56,20 @@ def test_relative_density_and_state_parameter_from_void_ratios(tmp_path):
     e, e_max, e_min = void_ratio(0.434), void_ratio(0.5), void_ratio(0.4)
     assert table.loc["C", "relative_density"] == pytest.approx((e_max - e) / (e_max - e_min))
     assert isinstance(table, pd.DataFrame) and "state_parameter" not in table
+
+
+def test_a_sphere_centred_on_the_band_face_counts_half():
+    d = 0.03
+    run = run_with_bodies(np.array([0.1 + 1.5 * d]), d, 0.0)  # on the upper face of the band
+    expected = 1.0 - 0.5 * np.pi / 6 * d**3 / (0.3 * 0.3 * 3 * d)
+    assert shear_zone_porosity(run, 3.0) == pytest.approx(expected, rel=1e-12)
+
+
+def test_slab_volume_of_a_sphere_is_its_caps():
+    from rockshear.analysis.limits import sphere_volume_in_slab
+
+    r = 0.01
+    whole = sphere_volume_in_slab(np.array([0.0]), r, -1.0, 1.0)[0]
+    assert whole == pytest.approx(4 / 3 * np.pi * r**3)
+    cap = sphere_volume_in_slab(np.array([0.0]), r, 0.5 * r, 1.0)[0]  # height r / 2
+    assert cap == pytest.approx(np.pi * (0.5 * r) ** 2 * (3 * r - 0.5 * r) / 3)

@@ -13,26 +13,47 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from .geometry import at_snapshot_time, box_dimensions
+from .geometry import at_snapshot_time, box_dimensions, sphere_centres
 
 
 def void_ratio(porosity):
     return porosity / (1.0 - porosity)
 
 
+def sphere_volume_in_slab(z, radius, low, high):
+    """Volume (m^3) of each sphere (centre height ``z``, ``radius``) between the planes
+    z = low and z = high: the sphere's volume below high minus that below low, each a
+    spherical cap pi h^2 (3 r - h) / 3 of height h = clip(plane - (z - r), 0, 2 r)."""
+
+    def below(plane):
+        h = np.clip(plane - (z - radius), 0.0, 2.0 * radius)
+        return np.pi * h**2 * (3.0 * radius - h) / 3.0
+
+    return below(high) - below(low)
+
+
 def shear_zone_porosity(run, band_diameters=3.0, snapshot=-1):
     """Porosity of the horizontal band of ``band_diameters`` mean parent diameters centred
     on the shear plane, at a snapshot (default the last), over the boxes' overlap
-    L (B - delta). Each clump counts whole where its centroid lies (the band is several
-    diameters thick, so the cut clumps at its faces nearly balance)."""
+    L (B - delta): member spheres are cut exactly by the band's planes (spherical caps), and
+    each clump's members are scaled to its true volume (the parent's: overlapping members
+    would count twice). A member counts where its centre lies along y."""
     box = box_dimensions(run)
     diameter = run["parent_diameter"].values
     thickness = band_diameters * float(diameter.mean())
     snapshot = snapshot % run.sizes["snapshot"]
-    z = run["body_position"].values[snapshot, :, 2]
+    centres = sphere_centres(run, snapshot)
+    radius = run["sphere_radius"].values
+    body = run["sphere_body"].values.astype(np.int64)
+    members = np.bincount(body, 4.0 / 3.0 * np.pi * radius**3, minlength=diameter.size)
+    scale = (np.pi / 6.0 * diameter**3 / members)[body]
     delta = at_snapshot_time(run, "shear_displacement", snapshot)
-    inside = np.abs(z - 0.5 * box["height"]) < 0.5 * thickness
-    solid = float(np.sum(np.pi / 6.0 * diameter[inside] ** 3))
+    plane = 0.5 * box["height"]
+    cut = sphere_volume_in_slab(
+        centres[:, 2], radius, plane - 0.5 * thickness, plane + 0.5 * thickness
+    )
+    overlap = (centres[:, 1] > delta) & (centres[:, 1] < box["width"])
+    solid = float(np.sum((scale * cut)[overlap]))
     return 1.0 - solid / (box["length"] * (box["width"] - delta) * thickness)
 
 
