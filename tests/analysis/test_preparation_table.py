@@ -63,3 +63,20 @@ def test_the_calibrated_density_is_the_sweep_point_nearest_the_laboratory_compre
     assert choice["dry_density"] == 1400.0  # mean 1.9 mm: 0.11 from 2.01, against 1.96, 1.99
     assert table.set_index("dry_density").loc[1300.0, "max_compression_mm"] == pytest.approx(4.0)
     assert "departure from the study" in choice["label"]
+
+
+def test_a_sweep_where_nothing_compresses_is_not_a_calibration():
+    from rockshear.analysis.preparation import select_density
+
+    frame = pd.DataFrame(
+        {
+            "dry_density": [1450.0, 1400.0],
+            "replicate": [1, 1],
+            "porosity": [0.45, 0.47],
+            "max_compression_mm": [0.0, 0.0],
+            "peak_kpa": 400.0,
+            "final_dilation_mm": 20.0,
+        }
+    )
+    _, choice = select_density(frame, 2.01)
+    assert choice["calibrated"] is False and "no swept density compresses" in choice["reason"]

@@ -23,7 +23,12 @@ def main(part, gradation, seed, output, stream=None, calibrated_density=None, th
     config["engine"]["threads"] = int(threads)  # a runtime setting, not in the slice
     if config["specimen"]["dry_density"] == "calibrated":
         with open(calibrated_density) as f:
-            config["specimen"]["dry_density"] = float(yaml.safe_load(f)["dry_density"])
+            choice = yaml.safe_load(f)
+        if not choice.get("calibrated", True):
+            raise ValueError(
+                f"specimen.dry_density: calibrated: {calibrated_density}: {choice['reason']}"
+            )
+        config["specimen"]["dry_density"] = float(choice["dry_density"])
         config["specimen"]["density_source"] = f"calibrated ({calibrated_density})"
     return make_specimen(config, gradation, int(seed), output, stream, overwrite=True)
 

@@ -114,7 +114,10 @@ def select_density(rows, laboratory_compression_mm):
     table["laboratory_max_compression_mm"] = laboratory_compression_mm
     table["compression_error_mm"] = table["max_compression_mm"] - laboratory_compression_mm
     best = table.loc[table["compression_error_mm"].abs().idxmin()]
+    compresses = bool((table["max_compression_mm"] > 0.0).any())
     choice = {
+        # with no swept density compressing at all there is nothing to calibrate on
+        "calibrated": compresses,
         "dry_density": float(best["dry_density"]),
         "porosity": float(best["porosity"]),
         "max_compression_mm": float(best["max_compression_mm"]),
@@ -122,4 +125,9 @@ def select_density(rows, laboratory_compression_mm):
         "criterion": "nearest mean largest compression to the laboratory's (sweep point)",
         "label": "calibrated preparation: a departure from the study's 1500 kg/m3",
     }
+    if not compresses:
+        choice["reason"] = (
+            f"no swept density compresses (densities {sorted(table['dry_density'].tolist())}):"
+            " widen preparation_calibration.dry_densities"
+        )
     return table, choice
