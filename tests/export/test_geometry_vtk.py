@@ -174,12 +174,13 @@ def test_vtk_spheres_carry_their_clump_orientation_and_velocity_when_snapshotted
     body = run["sphere_body"].values
     np.testing.assert_array_equal(arrays["orientation"], run["body_quaternion"].values[1][body])
     np.testing.assert_allclose(np.linalg.norm(arrays["major_axis"], axis=1), 1.0, rtol=1e-12)
-    assert "velocity" not in arrays  # the run's snapshots hold no velocities
-    moving = run.assign(body_velocity=run["body_displacement"] * 0.0 + 0.01)
-    path = out.parent / "velocity.vtp"
-    path.write_bytes(spheres_polydata(moving, 1))
-    _, velocity = _piece(path)
-    np.testing.assert_allclose(velocity["velocity"], 0.01)
+    # each member sphere carries its clump's snapshotted velocity
+    np.testing.assert_array_equal(arrays["velocity"], run["body_velocity"].values[1][body])
+    older = run.drop_vars("body_velocity")  # files written before snapshots held velocities
+    path = out.parent / "no_velocity.vtp"
+    path.write_bytes(spheres_polydata(older, 1))
+    _, without = _piece(path)
+    assert "velocity" not in without
 
 
 def test_vtk_force_lines_are_the_particle_particle_contacts(run, vtk_dir):
