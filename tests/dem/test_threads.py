@@ -137,6 +137,7 @@ def serial_clumps(clump_packing):
 
 
 @needs_two_threads
+@pytest.mark.slow
 def test_a_clump_packing_on_two_threads_is_bit_identical_to_one(clump_packing, serial_clumps):
     serial, most_pairs = serial_clumps
     assert serial.params.chunks == 1  # the serial kernels
@@ -148,6 +149,7 @@ def test_a_clump_packing_on_two_threads_is_bit_identical_to_one(clump_packing, s
 
 
 @needs_two_threads
+@pytest.mark.slow
 @pytest.mark.parametrize("chunks", [3, 7])
 def test_any_split_into_chunks_gives_the_same_bits(clump_packing, serial_clumps, chunks):
     """Uneven chunks, and more chunks than threads, change nothing."""
@@ -168,6 +170,7 @@ def test_dashpot_and_tracked_sphere_orientation_are_bit_identical_on_two_threads
 
 
 @needs_two_threads
+@pytest.mark.slow
 @pytest.mark.parametrize("track", [False, True])
 def test_single_spheres_on_two_threads_are_bit_identical_to_one(track):
     serial, most_pairs = run(sphere_gas(), threads=1, track_sphere_orientation=track)
