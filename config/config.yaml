@@ -26,7 +26,8 @@ test:
 calibration:
   gradation: C
   stiffnesses: [1.0e+7, 5.0e+7, 1.0e+8, 5.0e+8, 1.0e+9]
+  replicates: 2            # seeds per stiffness; those at 1e8 are the campaign's own runs
 campaign:
   gradations: [A, B, C]
   stiffness: 1.0e+8        # or "calibrated"
-  replicates: 1
+  replicates: {A: 2, B: 3, C: 4}  # seeds per gradation (docs/preparation.md)

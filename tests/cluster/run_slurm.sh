@@ -26,7 +26,8 @@ set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 plugin_version=${SLURM_PLUGIN_VERSION:-2.8.0}
-marker="campaign/A/50kPa" # the run made to fail: results/runs/campaign/A/50kPa/seed1.nc
+marker="campaign/B/50kPa" # the run made to fail: results/runs/campaign/B/50kPa/seed1.nc
+# (not an A run: the calibration, on A, shares those)
 failed_log="logs/campaign/A/50kPa/seed1.log"
 # the simulations and their aggregation into results/datasets/*.nc (what scales out);
 # TARGETS=all runs the analysis and figure rules too (about 3 x longer)
@@ -374,8 +375,7 @@ kept=0
 for path in \
     results/specimens/A/seed1.nc results/specimens/B/seed1.nc \
     results/runs/campaign/A/25kPa/seed1.nc results/runs/campaign/B/25kPa/seed1.nc \
-    results/runs/campaign/B/50kPa/seed1.nc results/datasets/calibration.nc \
-    results/runs/calibration/k1e6/25kPa/seed1.nc results/runs/calibration/k1e6/50kPa/seed1.nc \
+    results/runs/campaign/A/50kPa/seed1.nc results/datasets/calibration.nc \
     results/runs/calibration/k3e6/25kPa/seed1.nc results/runs/calibration/k3e6/50kPa/seed1.nc; do
     [ -s "$faulty/$path" ] || fail "the independent job's output $path is missing"
     kept=$((kept + 1))

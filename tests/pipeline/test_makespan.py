@@ -163,7 +163,12 @@ def every_job(config):
     outputs = {
         "specimen": stages.all_specimens(config),
         "campaign": [p for _, p in stages.campaign_runs(config)],
-        "calibration": [p for _, p in stages.calibration_runs(config)],
+        # the calibration's own runs (those at the campaign's stiffness are campaign runs)
+        "calibration": [
+            p
+            for _, p in stages.calibration_runs(config)
+            if stages.template_wildcards(stages.CALIBRATION_RUN, p) is not None
+        ],
         "preparation_run": [p for _, p in stages.preparation_runs(config)],
         "density_run": [p for _, p in stages.density_runs(config)],
         "limit_specimen": [p for _, p in stages.limit_specimens(config)],
@@ -203,9 +208,8 @@ def test_a_run_needs_the_specimen_its_rule_shears():
         )
     for labels, path in stages.calibration_runs(STUDY):
         specimen = stages.specimen_path(STUDY["calibration"]["gradation"], labels["replicate"])
-        assert graph[benchmark_name("calibration", path)].deps == (
-            benchmark_name("specimen", specimen),
-        )
+        kind = "calibration" if path.startswith("results/runs/calibration/") else "campaign"
+        assert graph[benchmark_name(kind, path)].deps == (benchmark_name("specimen", specimen),)
     for labels, path in stages.preparation_runs(STUDY):
         specimen = stages.PREPARATION_SPECIMEN.format(
             method=labels["method"], gradation=labels["gradation"], seed=labels["replicate"]
@@ -258,3 +262,20 @@ def test_threads_per_job_speed_up_simulations_and_take_that_many_cores():
     assert threaded_makespan(jobs, 2, 2, 1.0) == pytest.approx(150 + 10)
     with pytest.raises(ValueError, match="efficiency"):
         threaded(jobs, 2, 1.5)
+
+
+def test_the_calibration_waits_for_the_campaign_runs_it_shares():
+    config = validate({"campaign": {"replicates": {"A": 1, "B": 1, "C": 2}}})
+    times = {
+        "campaign/C/50kPa/seed1": 3.0,  # shared: C is the calibration gradation, k = 1e8
+        "campaign/C/50kPa/seed2": 3.0,  # campaign seed 2 is also a calibration seed
+        "campaign/A/50kPa/seed1": 3.0,  # not the calibration gradation
+        "calibration/k1e7/50kPa/seed1": 1.0,
+        "aggregate/calibration": 1.0,
+    }
+    jobs = {j.name: j for j in campaign_jobs(times, config)}
+    assert set(jobs["aggregate/calibration"].deps) == {
+        "campaign/C/50kPa/seed1",
+        "campaign/C/50kPa/seed2",
+        "calibration/k1e7/50kPa/seed1",
+    }

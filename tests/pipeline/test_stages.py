@@ -61,6 +61,10 @@ def test_paths_and_labels_match_the_templates():
     assert stages.log_path(stages.CALIBRATION_RUN, "calibration") == (
         "logs/calibration/k{stiffness}/{sigma}kPa/seed{seed}.log"
     )
-    labels, path = stages.calibration_runs(SMALL)[0]
+    runs = stages.calibration_runs(SMALL)
+    labels, path = runs[0]  # k = 1e6 is the campaign's stiffness: its A run is shared
     assert labels == {"stiffness": 1e6, "normal_stress": 25.0, "replicate": 1}
-    assert path == "results/runs/calibration/k1e6/25kPa/seed1.nc"
+    assert path == "results/runs/campaign/A/25kPa/seed1.nc"
+    labels, path = runs[2]
+    assert labels == {"stiffness": 3e6, "normal_stress": 25.0, "replicate": 1}
+    assert path == "results/runs/calibration/k3e6/25kPa/seed1.nc"

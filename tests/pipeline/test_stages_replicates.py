@@ -65,3 +65,37 @@ def test_a_calibrated_density_makes_the_specimens_wait_for_the_preparation_calib
     assert out.returncode == 0, out.stderr[-2000:]
     plan = out.stdout + out.stderr
     assert "calibrate_preparation" in plan and "density_run" in plan
+
+
+def test_calibration_replicates_set_the_sweep_seeds_and_the_specimens_cover_both():
+    config = validate(
+        {"campaign": {"replicates": {"A": 2, "B": 3, "C": 2}}, "calibration": {"replicates": 4}}
+    )
+    seeds = {lab["replicate"] for lab, _ in stages.calibration_runs(config)}
+    assert seeds == {1, 2, 3, 4}
+    c_specimens = [p for p in stages.all_specimens(config) if "/C/" in p]
+    assert c_specimens == [stages.specimen_path("C", s) for s in (1, 2, 3, 4)]
+
+
+def test_calibration_runs_at_the_campaign_stiffness_are_the_campaign_files():
+    config = validate({"campaign": {"replicates": {"A": 1, "B": 1, "C": 3}}})
+    shared = [
+        (lab, path) for lab, path in stages.calibration_runs(config) if lab["stiffness"] == 1e8
+    ]
+    campaign = {path for _, path in stages.campaign_runs(config)}
+    assert shared and all(path in campaign for _, path in shared)
+    others = [p for lab, p in stages.calibration_runs(config) if lab["stiffness"] != 1e8]
+    assert others and not set(others) & campaign
+    # a seed the campaign does not run is a calibration run of its own
+    more = validate({"campaign": {"replicates": 1}, "calibration": {"replicates": 2}})
+    seed2 = [p for lab, p in stages.calibration_runs(more) if lab["replicate"] == 2]
+    assert all(p.startswith("results/runs/calibration/") for p in seed2)
+
+
+def test_no_run_is_shared_when_the_campaign_stiffness_is_calibrated_or_the_gradation_absent():
+    for change in (
+        {"campaign": {"stiffness": "calibrated"}},
+        {"campaign": {"gradations": ["A", "B"]}},
+    ):
+        runs = stages.calibration_runs(validate(change))
+        assert all(p.startswith("results/runs/calibration/") for _, p in runs), change

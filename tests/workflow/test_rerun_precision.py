@@ -23,10 +23,11 @@ pytestmark = pytest.mark.slow
 def test_a_new_stress_plans_only_its_runs_and_what_gathers_them(workdir):
     write_config(workdir, lambda c: c["test"]["normal_stresses_kpa"].append(75))
     jobs = planned_jobs(workdir)
-    # 2 gradations and 2 stiffnesses at 75 kPa, one seed
+    # 2 gradations and 2 stiffnesses at 75 kPa, one seed; the calibration's run at the
+    # campaign's stiffness is the campaign's A run
     assert simulations_and_aggregations(jobs) == {
         "campaign_run": 2,
-        "calibration_run": 2,
+        "calibration_run": 1,
         "aggregate_campaign": 1,
         "aggregate_calibration": 1,
     }
@@ -70,7 +71,7 @@ def test_a_template_edit_plans_the_specimens_and_everything_downstream(workdir, 
     assert simulations_and_aggregations(jobs) == {
         "specimen": 2,
         "campaign_run": 4,
-        "calibration_run": 4,
+        "calibration_run": 2,
         "aggregate_campaign": 1,
         "aggregate_calibration": 1,
     }

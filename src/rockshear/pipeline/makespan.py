@@ -129,6 +129,12 @@ def _gathers(name, kind, wildcards, config):
     """Whether the gathering job ``name`` waits for a job of ``kind`` with ``wildcards``."""
     if kind not in stages.GATHERS[name]:
         return False
+    if name == "aggregate/calibration" and kind == "campaign":  # the runs it shares
+        gradation = config["calibration"]["gradation"]
+        return wildcards["gradation"] == gradation and any(
+            path == stages.campaign_run_path(gradation, wildcards["sigma"], int(wildcards["seed"]))
+            for _, path in stages.calibration_runs(config)
+        )
     if name == "studies/material_limits" and kind == "campaign":  # stages.critical_state_runs
         limits = config["material_limits"]
         return wildcards["gradation"] in limits["gradations"] and wildcards[

@@ -52,7 +52,7 @@ RUN_JOBS = ("campaign", "calibration", "preparation_run", "density_run")
 # kinds they gather
 GATHERS = {
     "aggregate/campaign": ("campaign",),
-    "aggregate/calibration": ("calibration",),
+    "aggregate/calibration": ("calibration", "campaign"),  # campaign: the shared runs
     "studies/preparation_study": ("preparation_run",),
     "studies/calibrate_preparation": ("density_run",),
     "studies/material_limits": ("limit_specimen", "campaign"),
@@ -146,8 +146,31 @@ def campaign_runs(config):
     ]
 
 
+def calibration_seeds(config):
+    """calibration.replicates, or by default the calibration gradation's campaign count."""
+    count = config["calibration"].get("replicates")
+    if count is None:
+        count = replicate_count(config, config["calibration"]["gradation"])
+    return list(range(1, int(count) + 1))
+
+
+def _shared_with_campaign(config, stiffness, seed):
+    """Whether a calibration run is a campaign run: same gradation, stiffness and seed (the
+    same specimen, slice and parameters, so it is run once)."""
+    gradation = config["calibration"]["gradation"]
+    campaign_stiffness = config["campaign"]["stiffness"]
+    return (
+        campaign_stiffness != "calibrated"
+        and gradation in config["campaign"]["gradations"]
+        and float(stiffness_label(stiffness)) == float(stiffness_label(campaign_stiffness))
+        and seed in replicate_seeds(config, gradation)
+    )
+
+
 def calibration_runs(config):
-    """[(labels, path)] of the calibration runs (stiffness as its folder label reads)."""
+    """[(labels, path)] of the calibration runs (stiffness as its folder label reads); a run
+    the campaign makes too is the campaign's file."""
+    gradation = config["calibration"]["gradation"]
     return [
         (
             {
@@ -155,11 +178,13 @@ def calibration_runs(config):
                 "normal_stress": float(stress_label(s)),
                 "replicate": seed,
             },
-            calibration_run_path(k, s, seed),
+            campaign_run_path(gradation, s, seed)
+            if _shared_with_campaign(config, k, seed)
+            else calibration_run_path(k, s, seed),
         )
         for k in config["calibration"]["stiffnesses"]
         for s in config["test"]["normal_stresses_kpa"]
-        for seed in replicate_seeds(config, config["calibration"]["gradation"])
+        for seed in calibration_seeds(config)
     ]
 
 
@@ -173,8 +198,10 @@ def campaign_vtk_folders(config):
 
 
 def all_specimens(config):
-    gradations = set(config["campaign"]["gradations"]) | {config["calibration"]["gradation"]}
-    return [specimen_path(g, s) for g in sorted(gradations) for s in replicate_seeds(config, g)]
+    seeds = {g: set(replicate_seeds(config, g)) for g in config["campaign"]["gradations"]}
+    calibration = config["calibration"]["gradation"]
+    seeds[calibration] = seeds.get(calibration, set()) | set(calibration_seeds(config))
+    return [specimen_path(g, s) for g in sorted(seeds) for s in sorted(seeds[g])]
 
 
 def preparation_runs(config):

@@ -230,6 +230,13 @@ properties:
         minItems: 1
         default: [1.0e7, 5.0e7, 1.0e8, 5.0e8, 1.0e9]
       refine: {type: boolean, default: false, description: "interpolate the chosen stiffness between the two best sweep points (parabola in log k)"}
+      replicates:
+        description: >
+          specimens (seeds 1..n) sheared at every swept stiffness; null: the calibration
+          gradation's campaign.replicates. Runs at the campaign's stiffness are the campaign's
+          own files, not run twice
+        oneOf: [{type: "null"}, {type: integer, minimum: 1}]
+        default: null
   preparation_study:
     description: >
       the grid of `snakemake preparation_study` (not part of the default target): specimens of
@@ -297,7 +304,8 @@ properties:
       replicates:
         description: >
           specimens (seeds 1..n) per gradation: one number for all, or one per gradation
-          ({A: 2, B: 3, C: 5}); the calibration uses those of calibration.gradation
+          ({A: 2, B: 3, C: 5}); the calibration uses those of calibration.gradation unless
+          calibration.replicates says otherwise
         oneOf:
           - {type: integer, minimum: 1}
           - {type: object, minProperties: 1, additionalProperties: {type: integer, minimum: 1}}
