@@ -5,6 +5,7 @@ rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiff
 rockshear bench [--particles clumps|spheres] [--parents N] [--threads N] [--repeat N] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
 rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
+rockshear workflow [SNAKEMAKE ARGS]   (checks the config files, then runs snakemake)
 
 Progress goes to stderr through the "rockshear" logger: -q shows only warnings, -v adds
 debug messages.
@@ -111,6 +112,12 @@ def build_parser():
     export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
     export.add_argument("run", help="run netCDF file")
     export.add_argument("-o", "--output", help="output folder (default: RUN_vtk next to RUN)")
+    sub.add_parser(
+        "workflow",
+        help="check the config files (line and column of a YAML error), then run snakemake "
+        "with the same arguments",
+        add_help=False,
+    )
     makespan = sub.add_parser(
         "makespan", help="wall time of a finished campaign on N cores or a cluster"
     )
@@ -146,6 +153,10 @@ def build_parser():
 
 
 def _run(args):
+    if args.command == "workflow":
+        from .pipeline.launch import run_workflow
+
+        return run_workflow(args.snakemake_args)
     if args.command == "bench":
         from .bench.benchmark import main as bench_main
 
@@ -238,7 +249,12 @@ def configure_logging(verbose=False, quiet=False):
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if args.command == "workflow":
+        args.snakemake_args = extra  # every argument after "workflow" is Snakemake's
+    elif extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     configure_logging(args.verbose, args.quiet)
     try:
         return _run(args)
