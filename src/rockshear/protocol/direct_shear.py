@@ -48,6 +48,11 @@ RECORDED = {
     "shear_strain": ("1", "shear strain delta / B (eq. 4)"),
     "shear_stress": ("Pa", "shear stress on the reduced area (eq. 3)"),
     "normal_stress": ("Pa", "normal stress on the reduced area (eq. 3)"),
+    "base_load_ratio": (
+        "1",
+        "vertical load on the lower box's bottom / load on the top plate (about 1; above, "
+        "clumps wedged under the upper box's edge press the lower box past the servo)",
+    ),
     "vertical_displacement": ("m", "top-plate vertical displacement (compression negative)"),
     "axial_strain": ("1", "top-plate displacement / specimen height (eq. 4)"),
     "top_plate_velocity": ("m/s", "servo velocity of the top plate"),
@@ -96,6 +101,15 @@ def scene_from_specimen(specimen, config, stiffness, wall_height):
         friction=contact["wall_friction"],
     )
     return scene, box, walls
+
+
+def _at_peak_shear_stress(records, name):
+    """The recorded ``name`` at the record of the largest shear stress (nan if none)."""
+    if not records:
+        return float("nan")
+    columns = list(RECORDED)
+    rows = np.asarray(records, dtype=np.float64)
+    return float(rows[np.argmax(rows[:, columns.index("shear_stress")]), columns.index(name)])
 
 
 class Interrupted(Exception):
@@ -183,6 +197,15 @@ class DirectShearTest:
 
     def measured_shear_stress(self):
         return -float(self.sim.walls.force[self.upper, 1].sum()) / self.area()
+
+    def base_load_ratio(self):
+        """The bottom's vertical load over the top plate's. The walls are frictionless, so
+        the lower box's bottom carries the plate's load plus the specimen's weight, unless
+        the upper box itself presses clumps into the lower box: a clump wedged under its
+        leading edge or wing is a load path that bypasses the servo."""
+        top = float(self.sim.walls.force[self.top, 2])
+        bottom = -float(self.sim.walls.force[self.walls["bottom"], 2])
+        return bottom / top if top > 0 else float("nan")
 
     # --- servo -------------------------------------------------------------------------------
     def _servo(self, integrate):
@@ -332,11 +355,13 @@ class DirectShearTest:
         column = list(RECORDED).index("energy_balance_error")
         balance = [abs(row[column]) for row in self.records]
         energy = max(balance) if balance else float("nan")
+        base = _at_peak_shear_stress(self.records, "base_load_ratio")
         values = {
             "normal_stress_error_mean": mean,
             "normal_stress_error_sd": sd,
             "energy_balance_error_max": energy,
             "inertial_number": self.inertial_number,
+            "base_load_ratio_at_peak": base,
             "consolidation_unbalanced_force_ratio": float(
                 self.state["consolidation"].get("consolidation_unbalanced_force_ratio", np.nan)
             ),
@@ -346,6 +371,7 @@ class DirectShearTest:
             ("normal stress error sd", sd, gates["normal_stress_error_sd"], "{:.3g}"),
             ("energy balance error", energy, gates["energy_balance_error"], "{:.3%}"),
             ("inertial number", self.inertial_number, gates["inertial_number"], "{:.3g}"),
+            ("base load ratio at the peak", base, gates["base_load_ratio"], "{:.3g}"),
         )
         reasons = [
             f"{name} {fmt.format(value)} > {fmt.format(limit)}"
@@ -371,6 +397,7 @@ class DirectShearTest:
                 delta / self.box.width,
                 self.measured_shear_stress(),
                 sigma,
+                self.base_load_ratio(),
                 dz,
                 dz / self.height,
                 self.state["servo_velocity"],

@@ -176,6 +176,7 @@ properties:
           normal_stress_error_sd: {type: number, exclusiveMinimum: 0, default: 0.10, description: "largest standard deviation of the servo error over shearing, relative"}
           energy_balance_error: {type: number, exclusiveMinimum: 0, default: 0.01, description: "largest |relative energy balance error| over shearing"}
           inertial_number: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "largest inertial number (quasi-static shearing)"}
+          base_load_ratio: {type: number, exclusiveMinimum: 0, default: 1.5, description: "largest load on the lower box's bottom over the top plate's, at the peak shear stress (above: the peak is carried by clumps wedged under the upper box's edge)"}
       strict_quality:
         description: a run that fails a quality gate exits with an error (after writing its file)
         type: boolean
