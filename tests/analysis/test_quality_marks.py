@@ -49,3 +49,13 @@ def test_quality_per_run_in_the_dataset_and_the_table(tmp_path):
     assert list(marked["quality"].str.split(":").str[0]) == ["passed", "failed"]
     kept = with_quality(table, ds, exclude_failed=True)
     assert list(kept["normal_stress_kpa"]) == [50.0]
+
+
+def test_the_dataset_carries_each_runs_base_load_ratio(tiny_run_file, tmp_path):
+    """The run's attribute, per run; nan for a run file written before the gate."""
+    old = _run_file(tmp_path / "old.nc", "passed")
+    runs = [({"replicate": 1}, tiny_run_file), ({"replicate": 2}, old)]
+    ds = gather(runs, ["replicate"], strain_grid(0.01, 0.002))
+    ratio = ds["base_load_ratio_at_peak"].values
+    assert ratio[0] == xr.open_dataset(tiny_run_file).attrs["base_load_ratio_at_peak"]
+    assert 0.9 < ratio[0] < 1.5 and np.isnan(ratio[1])

@@ -42,6 +42,11 @@ SCALARS = {
     "inertial_number": ("1", "inertial number of the shearing"),
     "max_energy_balance_error": ("1", "largest relative energy balance error"),
     "steps": ("1", "time steps of the run"),
+    "base_load_ratio_at_peak": (
+        "1",
+        "bottom's vertical load / top plate's at the peak (above about 1: clumps wedged "
+        "under the upper box carry the peak)",
+    ),
 }
 
 
@@ -66,6 +71,7 @@ def run_scalars(ds):
         "inertial_number": float(ds.attrs["inertial_number"]),
         "max_energy_balance_error": float(np.abs(ds["energy_balance_error"].values).max()),
         "steps": float(ds.attrs["steps"]),
+        "base_load_ratio_at_peak": float(ds.attrs.get("base_load_ratio_at_peak", np.nan)),
     }
 
 
