@@ -361,3 +361,28 @@ def test_size_findings_of_a_single_gradation_are_not_tested():
     for finding in sized:
         assert table.loc[finding, "verdict"].startswith("not tested (one gradation"), finding
     assert table.loc["shear strength grows with normal stress", "verdict"] == "holds"
+
+
+def test_a_failed_run_leaves_the_calibration_error_once_excluded():
+    """A wedged run (a peak far above eq. 1, marked failed) decides the choice until
+    analysis.exclude_failed takes it out; the other replicate then decides."""
+    from rockshear.analysis.aggregate import passed_runs
+
+    ref = read_study_reference(STUDY)
+
+    def eq1(sn):
+        return ref.peak_strength_kpa("C", sn)
+
+    one_seed = calibration_dataset({1e7: lambda sn: 1.2 * eq1(sn), 1e8: eq1})
+    ds = xr.concat([one_seed, one_seed.assign_coords(replicate=[2])], "replicate")
+    ds["shear_stress"].loc[{"stiffness": 1e8, "replicate": 2}] *= 5.0  # the wedge
+    quality = np.full((2, 2, 2), "passed", dtype=object)
+    quality[1, :, 1] = "failed: base load ratio at the peak 9.6 > 1.5"
+    ds["quality"] = (("stiffness", "normal_stress", "replicate"), quality.astype(str))
+    everything = analysis.calibration_error(ds, ref, "C", smoothing_records=1)
+    assert analysis.select_stiffness(everything)["stiffness"] == 1e7
+    passed = passed_runs(ds)
+    assert passed.attrs["excluded_runs"] == 2
+    errors = analysis.calibration_error(passed, ref, "C", smoothing_records=1)
+    assert errors["peak_rms_relative_error"].tolist() == pytest.approx([0.2, 0.0], abs=1e-9)
+    assert analysis.select_stiffness(errors)["stiffness"] == 1e8

@@ -9,6 +9,7 @@ import sys
 import xarray as xr
 import yaml
 
+from rockshear.analysis.aggregate import passed_runs
 from rockshear.analysis.lab import reference_for
 from rockshear.analysis.strength import calibration_error, calibration_table, select_stiffness
 from rockshear.store.files import write_text_atomically
@@ -33,12 +34,16 @@ def main(
     analysis = options["analysis"]
     reference = reference_for(study, curves, analysis, options["box_width"])
     with xr.open_dataset(calibration) as dataset:
+        if analysis["exclude_failed"]:  # failed runs out of the errors and the choice
+            dataset = passed_runs(dataset.load())
         runs = calibration_table(
             dataset, analysis["smoothing_records"], analysis["initial_slope_strain"]
         )
         errors = calibration_error(dataset, reference, gradation, analysis["smoothing_records"])
     choice = select_stiffness(errors, refine=refine)
     choice.update(gradation=gradation, laboratory=reference.source)
+    if analysis["exclude_failed"]:
+        choice["excluded_failed_runs"] = int(dataset.attrs.get("excluded_runs", 0))
     write_table(runs, runs_path)
     write_table(errors, errors_path)
     write_text_atomically(yaml.safe_dump(choice, sort_keys=False), selected_path)

@@ -172,3 +172,18 @@ def with_quality(table, ds, exclude_failed=False):
     if exclude_failed:
         out = out[out["quality"] == "passed"].reset_index(drop=True)
     return out
+
+
+def passed_runs(ds):
+    """``ds`` with every per-run variable of a run whose quality is not "passed" set to NaN
+    (the dimension stays, so means over replicates skip it). Counts: ds.attrs
+    ``excluded_runs``."""
+    if "quality" not in ds:
+        return ds
+    failed = (ds["quality"] != "passed") & (ds["quality"] != "")
+    out = ds.copy()
+    for name, variable in ds.data_vars.items():
+        if set(failed.dims) <= set(variable.dims) and variable.dtype.kind == "f":
+            out[name] = variable.where(~failed)
+    out.attrs["excluded_runs"] = int(failed.sum())
+    return out

@@ -197,7 +197,7 @@ properties:
         default: null
       bootstrap_samples: {type: integer, minimum: 10, default: 1000, description: "resamples of the replicates for the envelope bands"}
       bootstrap_seed: {type: integer, minimum: 0, default: 0}
-      exclude_failed: {type: boolean, default: false, description: "leave runs whose quality is failed out of the tables and fits"}
+      exclude_failed: {type: boolean, default: false, description: "leave runs whose quality is failed out of the tables, the fits and the calibration's choice"}
   figures:
     description: options of the figure rules (no simulation depends on them)
     type: object
