@@ -57,10 +57,21 @@ def test_changing_gradation_b_reruns_only_b_and_the_aggregation(workdir):
 
 
 def test_deleting_one_run_reruns_only_that_run_and_what_follows(workdir):
-    (workdir / "results/runs/campaign/A/25kPa/seed1.nc").unlink()
+    (workdir / "results/runs/campaign/B/25kPa/seed1.nc").unlink()
     jobs = planned_jobs(workdir)
     assert simulations_and_aggregations(jobs) == {"campaign_run": 1, "aggregate_campaign": 1}
     assert jobs["export_vtk"] == 1
+
+
+def test_a_run_shared_with_the_calibration_is_made_once_for_both(workdir):
+    # small.yaml calibrates on A and its sweep holds the campaign's stiffness
+    (workdir / "results/runs/campaign/A/25kPa/seed1.nc").unlink()
+    jobs = planned_jobs(workdir)
+    assert simulations_and_aggregations(jobs) == {
+        "campaign_run": 1,
+        "aggregate_campaign": 1,
+        "aggregate_calibration": 1,
+    }
 
 
 def test_keep_going_one_failing_run_keeps_the_others(workdir):
@@ -88,7 +99,8 @@ def test_a_calibrated_campaign_waits_for_the_calibrations_choice(workdir):
     (workdir / "results/calibration/selected.yaml").unlink()
     jobs = planned_jobs(workdir)
     assert jobs["calibration_choice"] == 1 and jobs["campaign_run"] == 4
-    assert "calibration_run" not in jobs  # the sweep itself is done
+    # the sweep's runs at 1e6 were the campaign's; a calibrated campaign shares none
+    assert jobs["calibration_run"] == 2
     run = "results/runs/campaign/A/25kPa/seed1.nc"
     snakemake(workdir, run)
     chosen = yaml.safe_load((workdir / "results/calibration/selected.yaml").read_text())
