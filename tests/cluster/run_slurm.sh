@@ -28,7 +28,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 plugin_version=${SLURM_PLUGIN_VERSION:-2.8.0}
 marker="campaign/B/50kPa" # the run made to fail: results/runs/campaign/B/50kPa/seed1.nc
 # (not an A run: the calibration, on A, shares those)
-failed_log="logs/campaign/A/50kPa/seed1.log"
+failed_log="logs/$marker/seed1.log"
 # the simulations and their aggregation into results/datasets/*.nc (what scales out);
 # TARGETS=all runs the analysis and figure rules too (about 3 x longer)
 targets=${TARGETS:-campaign calibrate}
