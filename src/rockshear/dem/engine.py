@@ -74,11 +74,22 @@ class SimulationError(RuntimeError):
 @njit(cache=True, error_model="numpy")
 def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
     """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
+    # member spheres follow the bodies, which Python may have moved or spun between calls
+    if math.sqrt(place_member_spheres(bodies, spheres)) > 0.5 * params.skin:
+        counters[S.NEED_REBUILD] = 1
+    return step_loop(
+        bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def step_loop(
+    bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps
+):
+    """The steps of ``advance``, the member spheres already placed (as every step leaves
+    them): kernels that run steps between their own updates of the walls call this."""
     dt = params.dt
     half_skin = 0.5 * params.skin
-    # member spheres follow the bodies, which Python may have moved or spun between calls
-    if math.sqrt(place_member_spheres(bodies, spheres)) > half_skin:
-        counters[S.NEED_REBUILD] = 1
     for done in range(n_steps):
         if counters[S.NEED_REBUILD]:
             need_pairs, need_walls = rebuild_neighbour_lists(
@@ -333,14 +344,55 @@ class Simulation:
                 remaining,
             )
             remaining -= done
-            status = self.counters[S.STATUS]
-            if status == S.OK:
-                continue
-            self.counters[S.STATUS] = S.OK
-            if status in (S.PAIR_CAPACITY, S.WALL_CAPACITY):
-                self._grow(status)
-            else:
-                raise SimulationError(self._describe_failure(status))
+            self._clear_status()
+
+    def _clear_status(self):
+        """Grow the contact array the loop ran out of, or raise for a tripped guard."""
+        status = self.counters[S.STATUS]
+        if status == S.OK:
+            return
+        self.counters[S.STATUS] = S.OK
+        if status in (S.PAIR_CAPACITY, S.WALL_CAPACITY):
+            self._grow(status)
+        else:
+            raise SimulationError(self._describe_failure(status))
+
+    def run_servo(self, servo, state, thresholds, max_intervals):
+        """Run up to ``max_intervals`` intervals of a stress-controlled wall inside numba
+        (dem/servo.py: ``servo`` its parameters, ``state`` its integral, velocity and error
+        sums, updated in place); returns the intervals begun. Stops early, before an
+        interval, once the reference wall's travel reaches a threshold."""
+        from .servo import STEP_STATUS, run_servo_intervals
+
+        previous = numba.get_num_threads()
+        if self.threads > 1:
+            numba.set_num_threads(self.threads)
+        try:
+            begun = 0
+            while begun < max_intervals:
+                k, left, reason = run_servo_intervals(
+                    self.bodies,
+                    self.spheres,
+                    self.walls,
+                    self.pairs,
+                    self.wall_contacts,
+                    self.params,
+                    self.counters,
+                    self.accumulators,
+                    servo,
+                    state,
+                    thresholds,
+                    max_intervals - begun,
+                )
+                begun += k
+                if reason != STEP_STATUS:
+                    return begun
+                self._clear_status()
+                self._run(left)  # the rest of the interval, as Simulation.run would
+            return begun
+        finally:
+            if self.threads > 1:
+                numba.set_num_threads(previous)
 
     def _describe_failure(self, status):
         step = int(self.counters[S.STATUS_STEP])

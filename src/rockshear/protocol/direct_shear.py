@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..dem import servo as SV
 from ..dem.engine import Simulation
 from ..dem.scene import Scene
 from ..dem.vector import matrix_from_quaternion
@@ -40,6 +41,8 @@ from .shear_box import MOVING_WITH_UPPER_BOX, UPPER_BOX, ShearBox
 from .templates import templates_from_mapping
 
 QUASI_STATIC_LIMIT = 1e-3
+# servo intervals per call into numba at most: progress and checkpoints every few seconds
+INTERVALS_PER_CALL = 20_000
 
 # the time series recorded each output interval: name -> (units, long name)
 RECORDED = {
@@ -118,6 +121,10 @@ class Interrupted(Exception):
 
 class DirectShearTest:
     """One direct shear test of one specimen at one normal stress and particle stiffness."""
+
+    # at full shearing speed the servo runs inside numba (dem/servo.py); False steps it from
+    # Python interval by interval, the reference the tests compare it with
+    servo_in_engine = True
 
     def __init__(self, specimen, config, normal_stress, stiffness):
         if not normal_stress > 0:
@@ -309,6 +316,31 @@ class DirectShearTest:
         for w in self.moving:
             current = self.sim.walls.velocity[w]
             self.sim.set_wall_velocity(w, (current[0], velocity, current[2]))
+        return velocity == v
+
+    def _servo_parameters(self):
+        """The top plate's servo for dem.servo (the same law as ``_servo``)."""
+        t = self.test
+        p = np.zeros(SV.N_PARAMETERS)
+        p[SV.WALL], p[SV.TARGET] = self.top, self.normal_stress
+        p[SV.GAIN], p[SV.MAX_VELOCITY] = t["servo_gain"], t["servo_max_velocity"]
+        p[SV.INTERVAL_STEPS], p[SV.INTEGRAL_TIME] = self._chunk(), t["servo_integral_time"]
+        p[SV.LENGTH], p[SV.WIDTH] = self.box.length, self.box.width
+        p[SV.REFERENCE_WALL], p[SV.REFERENCE_AXIS] = self.walls["upper_front"], 1
+        p[SV.ORIGIN], p[SV.MIN_CONTACTS] = self.state["shear_start_y"], 1
+        return p
+
+    def _shear_in_engine(self, thresholds, max_intervals):
+        """Servo intervals at full shearing speed inside numba, up to the next threshold of
+        shear displacement (a record, a snapshot, the end): the same steps, servo updates
+        and bits as ``_servo`` then ``sim.run`` interval by interval, without a Python call
+        per interval."""
+        s = self.state
+        sums = s.setdefault("servo_error_sums", [0, 0.0, 0.0])
+        state = np.array([s["servo_integral"], s["servo_velocity"], sums[0], sums[1], sums[2]])
+        self.sim.run_servo(self._servo_parameters(), state, np.asarray(thresholds), max_intervals)
+        s["servo_integral"], s["servo_velocity"] = float(state[0]), float(state[1])
+        s["servo_error_sums"] = [int(state[2]), float(state[3]), float(state[4])]
 
     def shear(self, progress, checkpoint=None):
         """Shear to the maximum strain, recording and taking snapshots on the way."""
@@ -333,7 +365,16 @@ class DirectShearTest:
             progress.update("shearing", delta / self.box.width, t["max_shear_strain"])
             if checkpoint is not None:
                 checkpoint(self)
-            self._drive_upper_box()
+            if self._drive_upper_box() and self.servo_in_engine:
+                snapshot = (
+                    snapshot_deltas[s["next_snapshot"]]
+                    if s["next_snapshot"] < len(snapshot_deltas)
+                    else math.inf
+                )
+                self._shear_in_engine(
+                    (s["next_record"] * record_delta, snapshot, max_delta), INTERVALS_PER_CALL
+                )
+                continue
             error = self._servo(integrate=True)
             sums = s.setdefault("servo_error_sums", [0, 0.0, 0.0])
             sums[0] += 1

@@ -3,6 +3,8 @@
 import numpy as np
 
 from ..dem import state as S
+from ..dem.servo import servo_velocity as engine_servo_velocity
+from ..dem.servo import touching_stiffness
 
 
 def unbalanced_force_ratio(sim):
@@ -40,10 +42,7 @@ def specimen_surface(sim):
 def wall_contact_stiffness(sim, wall):
     """Sum of the normal stiffnesses of the contacts now touching ``wall``, N/m."""
     n_w = sim.counters[S.N_WALL_PAIRS]
-    on_wall = (sim.wall_contacts.wall[:n_w] == wall) & (sim.wall_contacts.normal_force[:n_w] > 0)
-    k_particle = sim.spheres.normal_stiffness[sim.wall_contacts.sphere[:n_w][on_wall]]
-    k_wall = sim.walls.normal_stiffness[wall]
-    return float(np.sum(k_particle * k_wall / (k_particle + k_wall)))
+    return float(touching_stiffness(sim.spheres, sim.walls, sim.wall_contacts, n_w, wall))
 
 
 def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity, min_contacts=0):
@@ -56,15 +55,22 @@ def servo_velocity(sim, wall, area, stress_error, interval, gain, max_velocity, 
     of the error on its first contact in one interval (at k = 1e9 N/m a plunge at the largest
     velocity adds hundreds of kPa per interval). Without, a wall touching nothing comes
     towards the specimen at the largest velocity."""
-    stiffness = wall_contact_stiffness(sim, wall)
-    if min_contacts:
-        k_particle = float(sim.spheres.normal_stiffness.max())
-        k_wall = float(sim.walls.normal_stiffness[wall])
-        stiffness = max(stiffness, min_contacts * k_particle * k_wall / (k_particle + k_wall))
-    if stiffness == 0.0:
-        return -max_velocity
-    velocity = gain * area * stress_error / (stiffness * interval)
-    return max(-max_velocity, min(max_velocity, velocity))
+    n_w = sim.counters[S.N_WALL_PAIRS]
+    return float(
+        engine_servo_velocity(
+            sim.spheres,
+            sim.walls,
+            sim.wall_contacts,
+            n_w,
+            wall,
+            float(area),
+            float(stress_error),
+            float(interval),
+            float(gain),
+            float(max_velocity),
+            float(min_contacts),
+        )
+    )
 
 
 def mechanical_coordination_number(sim):

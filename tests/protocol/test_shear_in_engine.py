@@ -1,0 +1,104 @@
+"""The top plate's servo run inside numba (dem/servo.py) against the same servo stepped from
+Python interval by interval: the same bits, on the tiny specimen, through records,
+snapshots and a resume from a checkpoint."""
+
+import numpy as np
+import pytest
+
+from rockshear.dem import state as S
+from rockshear.dem.servo import numpy_order_sum
+from rockshear.protocol import measurements as M
+from rockshear.protocol.direct_shear import DirectShearTest, Interrupted
+from rockshear.store import io
+from tiny_campaign import NORMAL_STRESS_KPA, tiny_config
+
+STIFFNESS = 1.0e6
+
+
+class Quiet:
+    def update(self, *args):
+        pass
+
+
+def sheared(specimen_file, in_engine, checkpoint=None, max_strain=0.03):
+    config = tiny_config(max_shear_strain=max_strain)
+    test = DirectShearTest(
+        io.read_specimen(specimen_file), config, NORMAL_STRESS_KPA * 1e3, STIFFNESS
+    )
+    test.servo_in_engine = in_engine
+    test.consolidate(Quiet())
+    test.shear(Quiet(), checkpoint)
+    return test
+
+
+def outcome(test):
+    """Everything a run file is made of, as arrays."""
+    arrays = {
+        "records": np.asarray(test.records),
+        "position": test.sim.bodies.position,
+        "quaternion": test.sim.bodies.quaternion,
+        "wall_centre": test.sim.walls.centre,
+        "servo": np.array([test.state["servo_integral"], test.state["servo_velocity"]]),
+        "servo_error_sums": np.array(test.state["servo_error_sums"], dtype=float),
+        "step": np.array([test.sim.step]),
+    }
+    for k, snap in enumerate(test.snapshots):
+        arrays[f"snapshot{k}"] = np.asarray(snap["body_position"])
+    return arrays
+
+
+def assert_same_bits(a, b):
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def test_numpy_order_sum_has_numpy_sum_bits():
+    rng = np.random.default_rng(7)
+    for n in [*range(0, 300), 1000, 1029, 5000, 20001]:
+        values = rng.random(n) * 10.0 ** rng.uniform(-3, 9)
+        assert numpy_order_sum(values) == np.sum(values), n
+
+
+def test_plate_stiffness_is_the_sum_over_its_touching_contacts(tiny_specimen_file):
+    config = tiny_config()
+    test = DirectShearTest(io.read_specimen(tiny_specimen_file), config, 50e3, STIFFNESS)
+    test.consolidate(Quiet())
+    sim, top = test.sim, test.top
+    n = int(sim.counters[S.N_WALL_PAIRS])
+    on_plate = (sim.wall_contacts.wall[:n] == top) & (sim.wall_contacts.normal_force[:n] > 0)
+    assert on_plate.sum() >= 3
+    k_p = sim.spheres.normal_stiffness[sim.wall_contacts.sphere[:n][on_plate]]
+    k_w = sim.walls.normal_stiffness[top]
+    assert M.wall_contact_stiffness(sim, top) == np.sum(k_p * k_w / (k_p + k_w))
+
+
+@pytest.mark.slow  # two tiny shear runs to 3 %
+def test_servo_in_the_engine_gives_the_python_loops_bits(tiny_specimen_file):
+    python_loop = sheared(tiny_specimen_file, in_engine=False)
+    in_engine = sheared(tiny_specimen_file, in_engine=True)
+    assert len(in_engine.records) == 16 and len(in_engine.snapshots) == 3
+    assert in_engine.state["servo_error_sums"][0] > 1000  # the servo ran, in the engine
+    assert_same_bits(outcome(python_loop), outcome(in_engine))
+
+
+@pytest.mark.slow
+def test_a_run_resumed_in_the_engine_phase_gives_the_same_bits(tiny_specimen_file):
+    """Stop at the first checkpoint past 1 % strain (well past the start-up ramp, so in the
+    numba phase), rebuild the test from the checkpoint arrays, finish, compare."""
+    saved = {}
+
+    def stop_past_one_percent(test):
+        if test.shear_displacement > 0.01 * test.box.width and not saved:
+            saved.update(test.checkpoint_arrays())
+            raise Interrupted("test")
+
+    with pytest.raises(Interrupted):
+        sheared(tiny_specimen_file, in_engine=True, checkpoint=stop_past_one_percent)
+    config = tiny_config(max_shear_strain=0.03)
+    resumed = DirectShearTest(
+        io.read_specimen(tiny_specimen_file), config, NORMAL_STRESS_KPA * 1e3, STIFFNESS
+    )
+    resumed.restore(saved)
+    resumed.shear(Quiet())
+    assert_same_bits(outcome(sheared(tiny_specimen_file, in_engine=True)), outcome(resumed))
