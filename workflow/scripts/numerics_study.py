@@ -4,12 +4,13 @@ For every gradation, normal stress and seed, the same specimen is sheared at eac
 ``engine.time_step_safety`` factor and each ``test.shear_velocity``. Each run gives its peak,
 largest compression, strain at it, dilation at the end, energy balance error, base load
 ratio at the peak, wall time and step count (``numerics_study_runs.csv``). Each setting is
-then compared with the reference setting (the first factor and the slowest velocity) on the
-replicate means, over the seeds whose runs pass the base load gate at both settings (a
-wedged run is a different realisation of the box, not of the numerics): the change of the
-mean, the 95 % interval of the paired differences, and the reference's own seed-to-seed
-interval (``numerics_study.csv``). A setting keeps the answers when every mean change lies
-within the reference's 95 % interval and its energy balance error stays under 1 %.
+then compared with a reference on the replicate means (factors: against the first factor;
+velocities: each against half of it, as the rate study asks), over the seeds whose runs pass
+the base load gate at both settings (a wedged run is a different realisation of the box, not
+of the numerics): the change of the mean, the 95 % interval of the paired differences, and
+the reference's own seed-to-seed interval (``numerics_study.csv``). A setting keeps the
+answers when every mean change lies within the reference's 95 % interval and its energy
+balance error stays under 1 %.
 
     python workflow/scripts/numerics_study.py OUTDIR --safety 0.5 0.75 1.0 \
         --gradations A B C --stresses 50 200 --seeds 1 2 3 4 [--specimens results/specimens]
@@ -106,7 +107,18 @@ def main(args):
                         print(progress_line(rows[-1]), flush=True)
     runs = pd.DataFrame(rows)
     runs.to_csv(outdir / "numerics_study_runs.csv", index=False)
-    table = compare_settings(runs, (args.safety[0], min(args.velocities)))
+    if len(args.velocities) > 1:
+        # the rate study: each velocity against half of it, at the first factor
+        speeds = sorted(args.velocities)
+        pairs = [
+            compare_settings(runs[runs.shear_velocity.isin([v / 2, v])], (args.safety[0], v / 2))
+            for v in speeds
+            if v / 2 in speeds
+        ]
+        table = pd.concat(pairs)
+        table = table[table.shear_velocity != speeds[0]]
+    else:
+        table = compare_settings(runs, (args.safety[0], args.velocities[0]))
     table.to_csv(outdir / "numerics_study.csv", index=False)
     (outdir / "numerics_study.md").write_text(markdown_table(table) + "\n")
     print(markdown_table(table))
