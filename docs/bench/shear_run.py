@@ -34,6 +34,7 @@ FIELDS = [
     "specimen",
     "strain",
     "threads",
+    "time_step_safety",
     "repeats",
     "median_s",
     "min_s",
@@ -44,14 +45,12 @@ FIELDS = [
 ]
 
 
-def one_run(specimen, strain, threads, folder):
+def one_run(specimen, strain, threads, folder, safety=None):
     config = folder / "config.yaml"
+    engine = {"threads": threads} | ({"time_step_safety": safety} if safety else {})
     config.write_text(
         yaml.safe_dump(
-            {
-                "test": {"max_shear_strain": strain, "snapshot_strains": []},
-                "engine": {"threads": threads},
-            }
+            {"test": {"max_shear_strain": strain, "snapshot_strains": []}, "engine": engine}
         )
     )
     output = folder / "run.nc"
@@ -80,17 +79,21 @@ def main():
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--threads", type=int, nargs="+", default=[1])
     p.add_argument("--label", default="")
+    p.add_argument("--safety", type=float, default=None, help="engine.time_step_safety")
     args = p.parse_args()
     new = not CSV.exists()
     with tempfile.TemporaryDirectory() as tmp, CSV.open("a", newline="") as f:
         writer = csv.DictWriter(f, FIELDS)
         if new:
             writer.writeheader()
-        one_run(args.specimen, args.strain, max(args.threads), Path(tmp))  # warm the cache
+        one_run(
+            args.specimen, args.strain, max(args.threads), Path(tmp), args.safety
+        )  # warm the cache
         for threads in args.threads:
             load = os.getloadavg()[0]
             runs = [
-                one_run(args.specimen, args.strain, threads, Path(tmp)) for _ in range(args.repeat)
+                one_run(args.specimen, args.strain, threads, Path(tmp), args.safety)
+                for _ in range(args.repeat)
             ]
             seconds = [r[0] for r in runs]
             median = statistics.median(seconds)
@@ -102,6 +105,7 @@ def main():
                 else f"{args.specimen.parent.name}/{args.specimen.name}",
                 "strain": args.strain,
                 "threads": threads,
+                "time_step_safety": args.safety or "",
                 "repeats": args.repeat,
                 "median_s": round(median, 2),
                 "min_s": round(min(seconds), 2),

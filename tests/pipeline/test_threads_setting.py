@@ -24,7 +24,15 @@ def test_the_thread_count_is_not_part_of_what_a_job_depends_on():
     for part in (stages.shear_slice, lambda c: stages.specimen_slice(c, "A")):
         assert part(one) == part(four)
         assert "threads" not in part(four)["engine"]
-        assert "time_step_safety" in part(four)["engine"]  # the rest of the section stays
+        assert "dt" in part(four)["engine"]  # the rest of the section stays
+
+
+def test_the_runs_time_step_safety_reruns_runs_not_specimens():
+    default, half = validate({}), validate({"engine": {"time_step_safety": 0.5}})
+    assert stages.shear_slice(default) != stages.shear_slice(half)
+    assert stages.specimen_slice(default, "A") == stages.specimen_slice(half, "A")
+    finer = validate({"specimen": {"time_step_safety": 0.4}})
+    assert stages.specimen_slice(default, "A") != stages.specimen_slice(finer, "A")
 
 
 @pytest.mark.parametrize("command", ["bench", "specimen --gradation A -o x.nc", "shear s.nc"])

@@ -99,15 +99,16 @@ def particle_count(config, gradation, dry_density=None):
     return max(1, round(target_mass / mean_mass))
 
 
-def time_step(config, gradation, stiffness):
-    """The time step (s) of a run of ``gradation`` at particle stiffness ``stiffness`` (N/m)."""
+def time_step(config, gradation, stiffness, safety=None):
+    """The time step (s) of a run of ``gradation`` at particle stiffness ``stiffness`` (N/m),
+    at ``safety`` x the critical step (default: the runs' ``engine.time_step_safety``)."""
     if config["engine"].get("dt"):
         return float(config["engine"]["dt"])
     d_min = float(config["gradations"][gradation]["d_min"])
     mass = config["specimen"]["solid_density"] * math.pi / 6.0 * d_min**3
     partner = stiffness * max(1.0, config["contact"]["wall_stiffness_factor"])
     series = stiffness * partner / (stiffness + partner)
-    safety = config["engine"]["time_step_safety"]
+    safety = config["engine"]["time_step_safety"] if safety is None else safety
     return safety * CLUMP_DT_FACTOR * math.sqrt(mass / series)
 
 
@@ -124,7 +125,8 @@ def shear_steps(config, gradation, stiffness):
 def specimen_steps(config, gradation):
     """Steps of one specimen generation (deposition, compaction, settling)."""
     simulated = min(SPECIMEN_SIMULATED_S, SPECIMEN_STAGES * config["specimen"]["max_time"])
-    return simulated / time_step(config, gradation, config["contact"]["stiffness"])
+    safety = config["specimen"]["time_step_safety"]
+    return simulated / time_step(config, gradation, config["contact"]["stiffness"], safety)
 
 
 def campaign_stiffness(config):

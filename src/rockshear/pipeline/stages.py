@@ -263,12 +263,14 @@ def _engine(config):
 
 
 def specimen_slice(config, gradation):
-    """What a specimen depends on: its gradation, the specimen recipe, the templates, the
-    contact law and the engine settings."""
+    """What a specimen depends on: its gradation, the specimen recipe (its own time-step
+    safety included), the templates, the contact law and the engine settings but the runs'
+    time-step safety."""
     gradations = canonical({gradation: config["gradations"][gradation]}, _gradations_schema())
+    engine = {k: v for k, v in _engine(config).items() if k != "time_step_safety"}
     return {
         "contact": _section(config, "contact"),
-        "engine": _engine(config),
+        "engine": engine,
         "gradation": gradations,
         "specimen": _section(config, "specimen"),
         "templates": _section(config, "templates"),

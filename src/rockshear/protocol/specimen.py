@@ -353,14 +353,15 @@ def _preparation_simulation(scene, config, scale):
 
     Masses and lever arms scale together, so the critical step grows as scale^1.5 with the
     clumps; the step of the parent-size clumps is stable (0.85 of critical at the default
-    initial scale 0.7 and safety 0.5) while they grow, and keeps the preparation cheap."""
+    initial scale 0.7 and ``specimen.time_step_safety`` 0.5) while they grow, and keeps the
+    preparation cheap. The runs' ``engine.time_step_safety`` does not enter."""
     engine, contact = config["engine"], config["contact"]
     options = dict(local_damping=contact["local_damping"], damp_gravity=False)
     dt = engine["dt"]
     if dt is None:
         small = Simulation(scene, **options)
         critical = small.critical_dt / scale**1.5
-        dt = min(engine["time_step_safety"] * critical, small.critical_dt)
+        dt = min(config["specimen"]["time_step_safety"] * critical, small.critical_dt)
     return Simulation(scene, dt=dt, threads=engine.get("threads", 1), **options)
 
 

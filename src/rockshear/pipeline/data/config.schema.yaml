@@ -94,6 +94,7 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: 0.7
+      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "preparation: dt = this x the critical step of the grown clumps, at most the critical step of the placed ones"}
       growth_friction: {type: number, minimum: 0, default: 0.0, description: "particle friction while the clumps grow (radius_expansion)"}
       friction_reduction_factor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "friction x this after each equilibrium above the target height (friction_reduction)"}
       deposition_friction:
@@ -132,7 +133,7 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
+      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0, description: "shear runs: dt = this x the critical step (docs/numerics.md: 0.5, 0.75 and 1 give the same answers within the seeds' scatter)"}
       dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
       threads:
         description: numba threads per run (pair loop, gather, body passes; the same bits for any count). A runtime setting, it reruns nothing; Snakemake gives each job this many cores
