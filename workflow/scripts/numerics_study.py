@@ -110,13 +110,13 @@ def main(args):
     if len(args.velocities) > 1:
         # the rate study: each velocity against half of it, at the first factor
         speeds = sorted(args.velocities)
-        pairs = [
-            compare_settings(runs[runs.shear_velocity.isin([v / 2, v])], (args.safety[0], v / 2))
-            for v in speeds
-            if v / 2 in speeds
-        ]
+        pairs = []
+        for v in speeds:
+            if v / 2 in speeds:
+                pair = runs[runs.shear_velocity.isin([v / 2, v])]
+                table = compare_settings(pair, (args.safety[0], v / 2))
+                pairs.append(table[table.shear_velocity == v])
         table = pd.concat(pairs)
-        table = table[table.shear_velocity != speeds[0]]
     else:
         table = compare_settings(runs, (args.safety[0], args.velocities[0]))
     table.to_csv(outdir / "numerics_study.csv", index=False)
