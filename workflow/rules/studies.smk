@@ -1,12 +1,22 @@
-# Studies that choose a setting of the campaign (not part of `all`): the shearing rate at
-# which halving it changes the peak by less than 5 % (the study's default config, gradation
-# A), and the preparation method (`snakemake --cores 2 preparation_study`).
+# Studies that choose a setting of the campaign (not part of `all`): the shearing rate and
+# the time-step safety (docs/numerics.md; 4 seeds of every gradation at 50 and 200 kPa, the
+# default specimens reused), and the preparation method (`snakemake --cores 2
+# preparation_study`).
+
+
+NUMERICS_SEEDS = [1, 2, 3, 4]
 
 
 rule rate_study:
+    input:
+        specimens=[
+            stages.specimen_path(g, s)
+            for g in config["campaign"]["gradations"]
+            for s in NUMERICS_SEEDS
+        ],
     output:
-        runs="results/studies/rate_study_runs.csv",
-        summary="results/studies/rate_study.csv",
+        summary="results/studies/rate_study/numerics_study.csv",
+        runs="results/studies/rate_study/numerics_study_runs.csv",
     log:
         "logs/studies/rate_study.log",
     benchmark:
@@ -15,11 +25,29 @@ rule rate_study:
         "../envs/rockshear.yaml"
     threads: 1
     params:
-        seeds=[1, 2],
-        velocities=[0.1, 0.05, 0.025],
-        normal_stress_kpa=50.0,
+        safety=[1.0],
+        velocities=[0.05, 0.025, 0.0125],
+        stresses=[50.0, 200.0],
+        seeds=NUMERICS_SEEDS,
+        gradations=config["campaign"]["gradations"],
     script:
-        "../scripts/rate_study.py"
+        "../scripts/numerics_study.py"
+
+
+use rule rate_study as time_step_study with:
+    output:
+        summary="results/studies/time_step_study/numerics_study.csv",
+        runs="results/studies/time_step_study/numerics_study_runs.csv",
+    log:
+        "logs/studies/time_step_study.log",
+    benchmark:
+        "benchmarks/studies/time_step_study.tsv"
+    params:
+        safety=[0.5, 0.75, 1.0],
+        velocities=[0.025],
+        stresses=[50.0, 200.0],
+        seeds=NUMERICS_SEEDS,
+        gradations=config["campaign"]["gradations"],
 
 
 use rule specimen as preparation_specimen with:

@@ -14,12 +14,15 @@ balance error stays under 1 %.
 
     python workflow/scripts/numerics_study.py OUTDIR --safety 0.5 0.75 1.0 \
         --gradations A B C --stresses 50 200 --seeds 1 2 3 4 [--specimens results/specimens]
+    snakemake --cores 2 rate_study          # results/studies/rate_study/
+    snakemake --cores 2 time_step_study     # results/studies/time_step_study/
 
 Specimens found in ``--specimens/GRADATION/seedN.nc`` are reused (they must come from the
 default config); missing ones are made in OUTDIR. Runs already in OUTDIR are reused.
 """
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -140,3 +143,19 @@ def _command_line():
 
 if __name__ == "__main__":
     _command_line()
+elif "snakemake" in globals():
+    sm = snakemake  # noqa: F821 (snakemake global)
+    sys.stdout = sys.stderr = open(sm.log[0], "w", buffering=1)
+    outdir = Path(sm.output.summary).parent
+    outdir.mkdir(parents=True, exist_ok=True)
+    main(
+        argparse.Namespace(
+            outdir=outdir,
+            safety=sm.params.safety,
+            velocities=sm.params.velocities,
+            gradations=sm.params.gradations,
+            stresses=sm.params.stresses,
+            seeds=sm.params.seeds,
+            specimens=Path(sm.input.specimens[0]).parent.parent,
+        )
+    )
