@@ -88,8 +88,11 @@ def test_the_bench_box_grows_with_the_particle_count_so_the_column_fits():
     for n in (7000, 30000):
         box = bench_box(n)
         assert box.length * box.width == pytest.approx(base.length * base.width * n / N_PARENTS)
-        assert box.height == base.height and box.wall_height == base.wall_height
-    # the placement used to fail: "the column reaches z = 0.705 m, above the box walls"
+        assert box.height == base.height
+    assert bench_box(7000).wall_height == base.wall_height == 0.7
+    assert bench_box(30000).wall_height == 0.8
+    # the placement used to fail: "the column reaches z = 0.705 m, above the box walls" (and
+    # 0.703 m at 30 000 clumps under 0.7 m walls)
     scene, box, walls = build_scene("spheres", 7000)
     assert len(scene._bodies) == 7000
     assert box.length == bench_box(7000).length

@@ -49,11 +49,14 @@ def _cache_dir():
 
 def bench_box(n_parents=N_PARENTS):
     """The bench's shear box for ``n_parents`` particles: the 0.30 x 0.30 m footprint of 700
-    grows as sqrt(N / 700) (never below it), so the loose column keeps the height it has at
-    700 (below the 0.7 m walls) and the compacted packing its 0.20 m, at any N."""
+    grows as sqrt(N / 700) (never below it), so the loose column keeps about the height it has
+    at 700 and the compacted packing its 0.20 m, at any N. The walls reach 0.7 m up to 7000
+    particles (the packings measured so far) and 0.8 m beyond: the column of 30 000 clumps
+    reaches 0.703 m."""
     scale = math.sqrt(max(1.0, n_parents / N_PARENTS))
     base = ShearBox()
-    return ShearBox(length=base.length * scale, width=base.width * scale, wall_height=0.7)
+    walls = 0.7 if n_parents <= 7000 else 0.8
+    return ShearBox(length=base.length * scale, width=base.width * scale, wall_height=walls)
 
 
 def build_scene(particles="clumps", n_parents=N_PARENTS, seed=SEED):
