@@ -28,9 +28,9 @@ def test_the_thread_count_is_not_part_of_what_a_job_depends_on():
 
 
 def test_the_runs_time_step_safety_reruns_runs_not_specimens():
-    default, half = validate({}), validate({"engine": {"time_step_safety": 0.5}})
-    assert stages.shear_slice(default) != stages.shear_slice(half)
-    assert stages.specimen_slice(default, "A") == stages.specimen_slice(half, "A")
+    default, whole = validate({}), validate({"engine": {"time_step_safety": 1.0}})
+    assert stages.shear_slice(default) != stages.shear_slice(whole)
+    assert stages.specimen_slice(default, "A") == stages.specimen_slice(whole, "A")
     finer = validate({"specimen": {"time_step_safety": 0.4}})
     assert stages.specimen_slice(default, "A") != stages.specimen_slice(finer, "A")
 

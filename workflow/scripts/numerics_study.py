@@ -141,9 +141,7 @@ def _command_line():
     main(args)
 
 
-if __name__ == "__main__":
-    _command_line()
-elif "snakemake" in globals():
+if "snakemake" in globals():
     sm = snakemake  # noqa: F821 (snakemake global)
     sys.stdout = sys.stderr = open(sm.log[0], "w", buffering=1)
     outdir = Path(sm.output.summary).parent
@@ -159,3 +157,5 @@ elif "snakemake" in globals():
             specimens=Path(sm.input.specimens[0]).parent.parent,
         )
     )
+elif __name__ == "__main__":
+    _command_line()

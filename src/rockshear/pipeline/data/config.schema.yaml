@@ -133,7 +133,7 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0, description: "shear runs: dt = this x the critical step (docs/numerics.md: 0.5, 0.75 and 1 give the same answers within the seeds' scatter)"}
+      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "shear runs: dt = this x the critical step (docs/numerics.md: 1 keeps the answers at k = 1e8 but doubles the servo's noise at 1e9)"}
       dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
       threads:
         description: numba threads per run (pair loop, gather, body passes; the same bits for any count). A runtime setting, it reruns nothing; Snakemake gives each job this many cores
