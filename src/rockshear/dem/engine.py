@@ -41,6 +41,7 @@ guard trips or a contact list outgrows its arrays, and ``Simulation.run`` turns 
 grown array (and goes on) or a clear ``SimulationError``.
 """
 
+import contextlib
 import math
 
 import numba
@@ -320,30 +321,39 @@ class Simulation:
 
     def run(self, n_steps):
         """Advance n_steps steps; raises SimulationError when a guard trips."""
-        if self.threads == 1:
+        with self._numba_threads():
             return self._run(n_steps)
+
+    @contextlib.contextmanager
+    def _numba_threads(self):
+        """numba runs this simulation's thread count inside the block (one: untouched)."""
+        if self.threads == 1:
+            yield
+            return
         previous = numba.get_num_threads()
         numba.set_num_threads(self.threads)
         try:
-            return self._run(n_steps)
+            yield
         finally:
             numba.set_num_threads(previous)
+
+    def _arrays(self):
+        """The state every step kernel takes, in its argument order."""
+        return (
+            self.bodies,
+            self.spheres,
+            self.walls,
+            self.pairs,
+            self.wall_contacts,
+            self.params,
+            self.counters,
+            self.accumulators,
+        )
 
     def _run(self, n_steps):
         remaining = int(n_steps)
         while remaining > 0:
-            done = advance(
-                self.bodies,
-                self.spheres,
-                self.walls,
-                self.pairs,
-                self.wall_contacts,
-                self.params,
-                self.counters,
-                self.accumulators,
-                remaining,
-            )
-            remaining -= done
+            remaining -= advance(*self._arrays(), remaining)
             self._clear_status()
 
     def _clear_status(self):
@@ -364,25 +374,11 @@ class Simulation:
         interval, once the reference wall's travel reaches a threshold."""
         from .servo import STEP_STATUS, run_servo_intervals
 
-        previous = numba.get_num_threads()
-        if self.threads > 1:
-            numba.set_num_threads(self.threads)
-        try:
+        with self._numba_threads():
             begun = 0
             while begun < max_intervals:
                 k, left, reason = run_servo_intervals(
-                    self.bodies,
-                    self.spheres,
-                    self.walls,
-                    self.pairs,
-                    self.wall_contacts,
-                    self.params,
-                    self.counters,
-                    self.accumulators,
-                    servo,
-                    state,
-                    thresholds,
-                    max_intervals - begun,
+                    *self._arrays(), servo, state, thresholds, max_intervals - begun
                 )
                 begun += k
                 if reason != STEP_STATUS:
@@ -390,9 +386,6 @@ class Simulation:
                 self._clear_status()
                 self._run(left)  # the rest of the interval, as Simulation.run would
             return begun
-        finally:
-            if self.threads > 1:
-                numba.set_num_threads(previous)
 
     def _describe_failure(self, status):
         step = int(self.counters[S.STATUS_STEP])
