@@ -308,6 +308,60 @@ def test_overlapping_members_of_one_clump_are_never_paired():
     assert sim.counters[S.N_PAIRS] == 0
 
 
+# --- growing bodies (radius expansion) ---------------------------------------------------------
+
+
+def test_two_spheres_grown_into_contact_are_listed_without_moving():
+    """Two spheres at rest, their gap 1.5 skins: not listed. Grown by 0.08 skin per step, they
+    close the gap by 1.6 skins in 10 steps without moving, so only the growth in the skin
+    criterion can list the pair: it must touch at the end (a list kept from the start misses
+    it)."""
+    scene = Scene((-0.1,) * 3, (0.1,) * 3)
+    radius, skin = 0.01, 0.001
+    scene.add_sphere((-radius - 0.75 * skin, 0.0, 0.0), radius, RHO)
+    scene.add_sphere((radius + 0.75 * skin, 0.0, 0.0), radius, RHO)
+    sim = Simulation(scene, skin=skin, gravity=(0.0, 0.0, 0.0))
+    sim.run(1)
+    assert sim.counters[S.N_PAIRS] == 0
+    rebuilds = sim.n_rebuilds
+    for _ in range(10):
+        sim.scale_bodies(1.0 + 0.08 * skin / float(sim.spheres.radius.max()))
+        sim.run(1)
+    assert 2 * float(sim.spheres.radius[0]) > 0.02 + 1.5 * skin  # they overlap now
+    assert sim.n_rebuilds == rebuilds + 1  # once, when the growth passed skin / 2
+    assert active_pairs(sim) == {(0, 1)}
+
+
+@HYPOTHESIS
+@given(scene=scenes, skin_ratio=st.floats(0.02, 0.3))
+def test_growing_bodies_never_miss_a_contact_and_reuse_their_lists(scene, skin_ratio):
+    """Radius expansion: the bodies, at rest at first, grow (or shrink) by up to 0.06 % at a
+    time, 300 times, and step twice after each; at the second step the active contacts must
+    equal the brute-force touching pairs at the positions and radii its forces came from, and
+    the lists must be rebuilt less often than the bodies were scaled."""
+    built = random_scene(**{**scene, "speed": 0.0}, max_overlap=0.02, kn=1e6)
+    if built.n_bodies < 2:
+        return
+    probe = Simulation(built)
+    skin = skin_ratio * float(probe.spheres.radius.mean())
+    sim = Simulation(built, skin=skin, local_damping=0.3, gravity=(0.0, 0.0, 0.0))
+    s = sim.spheres
+    rng = np.random.default_rng(scene["seed"])
+    sim.run(1)
+    start = sim.n_rebuilds
+    n_scalings = 300
+    for _ in range(n_scalings):
+        sim.scale_bodies(1.0 + rng.uniform(-2e-4, 6e-4))
+        sim.run(1)
+        before = s.position.copy()
+        sim.run(1)
+        assert active_pairs(sim) == brute_force_pairs(before, s.radius, s.body, 0.0)
+        assert active_wall_pairs(sim) == brute_force_wall_pairs(
+            before, s.radius, sim.walls, 0.0, touching=True
+        )
+    assert sim.n_rebuilds - start < n_scalings
+
+
 # --- contact history across a rebuild -----------------------------------------------------------
 
 

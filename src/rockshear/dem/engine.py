@@ -76,7 +76,8 @@ class SimulationError(RuntimeError):
 def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
     """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
     # member spheres follow the bodies, which Python may have moved or spun between calls
-    if math.sqrt(place_member_spheres(bodies, spheres)) > 0.5 * params.skin:
+    moved = math.sqrt(place_member_spheres(bodies, spheres))
+    if moved + accumulators[S.RADIUS_GROWTH] > 0.5 * params.skin:
         counters[S.NEED_REBUILD] = 1
     return step_loop(
         bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps
@@ -102,6 +103,7 @@ def step_loop(
                 return done
             counters[S.NEED_REBUILD] = 0
             counters[S.REBUILDS] += 1
+            accumulators[S.RADIUS_GROWTH] = 0.0
         bad = sphere_sphere_forces(
             bodies, spheres, pairs, counters[S.N_PAIRS], params, accumulators
         )
@@ -152,7 +154,7 @@ def step_loop(
             counters[S.STATUS_INDEX] = body
             counters[S.STATUS_STEP] = counters[S.STEP]
             return done + 1
-        if math.sqrt(largest_sq) + wall_travel > half_skin:
+        if math.sqrt(largest_sq) + wall_travel + accumulators[S.RADIUS_GROWTH] > half_skin:
             counters[S.NEED_REBUILD] = 1
     return n_steps
 
@@ -318,6 +320,7 @@ class Simulation:
             self.counters[S.STATUS_EXTRA] = max(need_pairs, need_walls)
             self._grow(S.PAIR_CAPACITY if need_pairs else S.WALL_CAPACITY)
         self.counters[S.NEED_REBUILD] = 0
+        self.accumulators[S.RADIUS_GROWTH] = 0.0
 
     def run(self, n_steps):
         """Advance n_steps steps; raises SimulationError when a guard trips."""
@@ -445,15 +448,21 @@ class Simulation:
         """Scale every body about its centroid by the length factor ``factor`` at constant
         density (radius expansion): member radii and offsets x f, mass x f^3, principal inertia
         x f^5. Velocities and spins are kept (the angular momentum scales with the inertia);
-        contact overlaps change with the radii at the next step."""
+        contact overlaps change with the radii at the next step.
+
+        The neighbour lists stay valid: a radius that grows by dr closes every listed gap by
+        at most dr, so the growth since the last rebuild is added to the displacements in the
+        skin criterion (the moved member centres are displacements already). Shrinking
+        closes no gap."""
         if not factor > 0.0:
             raise ValueError(f"factor must be positive, got {factor}")
+        if factor > 1.0 and self.spheres.radius.size:
+            self.accumulators[S.RADIUS_GROWTH] += (factor - 1.0) * float(self.spheres.radius.max())
         self.spheres.radius[:] *= factor
         self.spheres.offset[:] *= factor
         self.bodies.mass[:] *= factor**3
         self.bodies.principal_inertia[:] *= factor**5
         self.bodies.angular_momentum[:] *= factor**5
-        self.counters[S.NEED_REBUILD] = 1  # contacts within the grown radii must be listed
 
     def set_gravity(self, gravity):
         """Change gravity; the energy budget restarts (gravity work is m g . displacement)."""

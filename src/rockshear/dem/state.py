@@ -139,9 +139,12 @@ Params = namedtuple(
 N_PAIRS, N_WALL_PAIRS, NEED_REBUILD, REBUILDS, STEP, STATUS, STATUS_STEP, STATUS_INDEX = range(8)
 STATUS_EXTRA = 8
 N_COUNTERS = 9
-# Slots of the float64 ``accumulators`` array.
+# Slots of the float64 ``accumulators`` array. RADIUS_GROWTH (m) is the largest growth of a
+# sphere radius since the last rebuild (radius expansion): it uses up the skin as a
+# displacement does.
 FRICTION_DISSIPATION, LOCAL_DAMPING_DISSIPATION, VISCOUS_DISSIPATION, TIME = range(4)
-N_ACCUMULATORS = 4
+RADIUS_GROWTH = 4
+N_ACCUMULATORS = 5
 
 # Status codes set by the step loop.
 OK, NOT_FINITE, EXCESSIVE_OVERLAP, LEFT_DOMAIN, PAIR_CAPACITY, WALL_CAPACITY = range(6)
