@@ -174,7 +174,8 @@ def _grow(sim, history, servo, box, spec, bound, say):
     x the bound:
     the growth slows as the clumps near their size (a jammed packing gains ~1e8 Pa per unit
     of ds, so ds must be ~1e-5 by then) and reverses while the stress is above sigma_t, which
-    relieves overlaps at once. Within 1e-5 of the parent size the clumps take it.
+    relieves overlaps at once. Within 1e-5 of the parent size, the steering stress below
+    sigma_t, the clumps take it.
 
     A packing that jams below the parent size at this friction stalls at sigma_t or creeps
     (grows by less than 2e-3 per 0.05 s under load); the friction is then lowered by
@@ -222,7 +223,7 @@ def _grow(sim, history, servo, box, spec, bound, say):
         steering = plate if yielding and largest < 0.8 * bound else largest
         ds = min(largest_ds, rate * (1.0 - scale)) * (1.0 - steering / target)
         ds = max(ds, -largest_ds)
-        grown = 1.0 if scale + ds > 1.0 - 1e-5 and largest < target else scale + ds
+        grown = 1.0 if scale + ds > 1.0 - 1e-5 and steering < target else scale + ds
         sim.scale_bodies(grown / scale)
         scale = grown
         if yielding:
@@ -250,6 +251,7 @@ def _grow(sim, history, servo, box, spec, bound, say):
             say(f"jammed at porosity {porosity:.4f}: friction lowered to {friction:.3f}")
         elif progress < 1e-5:
             yielding = yield_plate("jammed")
+            stop = sim.time + spec["max_time"]  # the yielding plate has its own max_time
     servo.hold()
     return friction
 
@@ -517,6 +519,7 @@ def generate_specimen(config, gradation, seed, progress=None):
         generation_stiffness=stiffness,
         generation_time=sim.time,
         generation_steps=sim.step,
+        generation_rebuilds=sim.n_rebuilds,
         time_step=sim.dt,
         box_to_dmax_ratio=ratio,
         warnings="; ".join(warnings),
