@@ -96,15 +96,22 @@ def place_clumps_in_box(
         offsets, radii = _clump_in_world(template, properties[template.name], volume, rotation)
         low = (offsets - radii[:, None]).min(axis=0) - gap
         high = (offsets + radii[:, None]).max(axis=0) + gap
+        # a placed sphere farther than this from the centre along any axis is clear of every
+        # member by more than the gap (1 mm spare against rounding): checking only the
+        # others decides exactly as checking all
+        reach = np.linalg.norm(offsets, axis=1).max() + radii.max() + gap + 1e-3
         for _ in range(100_000):
             centre = rng.uniform(-low, np.array([box.length, box.width, box.height]) - high)
             members = centre + offsets
             if placed_radii.size == 0:
                 break
+            near = np.all(np.abs(placed_centres - centre) < reach + placed_radii[:, None], axis=1)
+            if not near.any():
+                break
             clearance = (
-                np.linalg.norm(members[:, None, :] - placed_centres[None, :, :], axis=2)
+                np.linalg.norm(members[:, None, :] - placed_centres[near][None, :, :], axis=2)
                 - radii[:, None]
-                - placed_radii[None, :]
+                - placed_radii[near][None, :]
             )
             if clearance.min() >= gap:
                 break
