@@ -452,6 +452,9 @@ def generate_specimen(config, gradation, seed, progress=None):
     say(f"prepared at t = {sim.time:.3f} s: largest stress {history.largest / 1e3:.1f} kPa")
     sim.set_friction(contact["friction"])
     servo.floor = 0.0  # settling: the plate follows the specimen down
+    # slowly: a plate left above the specimen by a yield would otherwise meet it at the
+    # compaction velocity and overshoot the bound many times (C: 364 kPa at 0.2 m/s)
+    servo.max_velocity = min(servo.max_velocity, GROWTH_SPEED)
     final_ratio = _settle(
         sim,
         history,
