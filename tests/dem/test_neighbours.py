@@ -104,6 +104,18 @@ def active_wall_pairs(sim):
     return {(int(c.sphere[k]), int(c.wall[k])) for k in touching}
 
 
+def step_and_check_every_contact(sim):
+    """One step; its active contacts must be the brute-force touching pairs at the positions
+    its forces were computed from (those before the step)."""
+    s = sim.spheres
+    before = s.position.copy()
+    sim.run(1)
+    assert active_pairs(sim) == brute_force_pairs(before, s.radius, s.body, 0.0)
+    assert active_wall_pairs(sim) == brute_force_wall_pairs(
+        before, s.radius, sim.walls, 0.0, touching=True
+    )
+
+
 # --- random scenes ----------------------------------------------------------------------------
 
 
@@ -231,15 +243,9 @@ def test_no_contact_is_ever_missed_across_many_rebuilds(scene, skin_ratio):
     probe = Simulation(built)
     skin = skin_ratio * float(probe.spheres.radius.mean())
     sim = Simulation(built, skin=skin, local_damping=0.3, gravity=(0.0, 0.0, -981.0))
-    s = sim.spheres
     for _ in range(10):
         sim.run(299)
-        before = s.position.copy()
-        sim.run(1)
-        assert active_pairs(sim) == brute_force_pairs(before, s.radius, s.body, 0.0)
-        assert active_wall_pairs(sim) == brute_force_wall_pairs(
-            before, s.radius, sim.walls, 0.0, touching=True
-        )
+        step_and_check_every_contact(sim)
     # 3000 steps of >= 1.4 us at 100 g: a fall of >= 8 mm; the skin / 2 is <= 1.2 mm
     assert sim.n_rebuilds > 1
 
@@ -345,7 +351,6 @@ def test_growing_bodies_never_miss_a_contact_and_reuse_their_lists(scene, skin_r
     probe = Simulation(built)
     skin = skin_ratio * float(probe.spheres.radius.mean())
     sim = Simulation(built, skin=skin, local_damping=0.3, gravity=(0.0, 0.0, 0.0))
-    s = sim.spheres
     rng = np.random.default_rng(scene["seed"])
     sim.run(1)
     start = sim.n_rebuilds
@@ -353,12 +358,7 @@ def test_growing_bodies_never_miss_a_contact_and_reuse_their_lists(scene, skin_r
     for _ in range(n_scalings):
         sim.scale_bodies(1.0 + rng.uniform(-2e-4, 6e-4))
         sim.run(1)
-        before = s.position.copy()
-        sim.run(1)
-        assert active_pairs(sim) == brute_force_pairs(before, s.radius, s.body, 0.0)
-        assert active_wall_pairs(sim) == brute_force_wall_pairs(
-            before, s.radius, sim.walls, 0.0, touching=True
-        )
+        step_and_check_every_contact(sim)
     assert sim.n_rebuilds - start < n_scalings
 
 
