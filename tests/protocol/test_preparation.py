@@ -9,6 +9,7 @@ to many times sigma_n and unloaded.
 import numpy as np
 import pytest
 
+from rockshear.protocol import specimen as specimen_module
 from rockshear.protocol.direct_shear import RECORDED, DirectShearTest
 from rockshear.protocol.specimen import METHODS, generate_specimen
 from tiny_campaign import tiny_config
@@ -78,6 +79,36 @@ def test_a_frictionless_jam_lets_the_plate_yield_and_records_the_miss_of_the_tar
         in (m["warnings"])
     )
     assert m["max_preparation_stress"] <= 25e3
+
+
+@pytest.mark.slow
+def test_a_plate_left_above_the_specimen_settles_onto_it_within_the_bound(monkeypatch):
+    """After preparation the plate may stand above the specimen (a yield, or the packing
+    sinking under gravity). The settling plate must come down onto it without an impact
+    above the bound: at the compaction velocity (0.2 m/s) this one reaches 36 kPa against
+    10 kPa. The plate is lifted 0.5 mm after growth and settling runs for 0.1 s, long
+    enough to land at the settling speed."""
+    config = tiny_config()
+    config["specimen"]["preparation_stress_kpa"] = 10.0
+    grow, settle = specimen_module._grow, specimen_module._settle
+    landed = []
+
+    def grow_then_lift(sim, history, servo, box, spec, bound, say):
+        friction = grow(sim, history, servo, box, spec, bound, say)
+        plate = sim.walls.centre[servo.top].copy()
+        sim.place_wall(servo.top, plate + (0.0, 0.0, 5e-4))
+        return friction
+
+    def settle_for_a_while(sim, history, servo, holding_stress, ratio, max_time):
+        final = settle(sim, history, servo, holding_stress, 0.0, 0.1)
+        landed.append(history.sample()[1])
+        return final
+
+    monkeypatch.setattr(specimen_module, "_grow", grow_then_lift)
+    monkeypatch.setattr(specimen_module, "_settle", settle_for_a_while)
+    m = generate_specimen(config, "T", 2).metadata
+    assert landed[0] > 0.0  # the plate reached the specimen
+    assert m["max_preparation_stress"] <= 10e3
 
 
 class _Quiet:

@@ -298,7 +298,14 @@ def _press(sim, history, servo, box, bound, max_time):
 
 def _settle(sim, history, servo, holding_stress, ratio, max_time):
     """Run under the plate at the holding stress until the unbalanced-force ratio is below
-    ``ratio``; returns the final ratio."""
+    ``ratio``; returns the final ratio.
+
+    The plate follows the specimen down (no floor) at GROWTH_SPEED at most: a plate left
+    above the specimen (by a yield, or by the packing sinking under gravity) would otherwise
+    meet it at the compaction velocity and overshoot the bound many times (C: 364 kPa at
+    0.2 m/s against 50 kPa)."""
+    servo.floor = 0.0
+    servo.max_velocity = min(servo.max_velocity, GROWTH_SPEED)
     stop = sim.time + max_time
     current = np.inf
     check = max(1, int(0.005 / (servo.interval_steps * sim.dt)))
@@ -451,10 +458,6 @@ def generate_specimen(config, gradation, seed, progress=None):
         sim.set_gravity((0.0, 0.0, -9.81))
     say(f"prepared at t = {sim.time:.3f} s: largest stress {history.largest / 1e3:.1f} kPa")
     sim.set_friction(contact["friction"])
-    servo.floor = 0.0  # settling: the plate follows the specimen down
-    # slowly: a plate left above the specimen by a yield would otherwise meet it at the
-    # compaction velocity and overshoot the bound many times (C: 364 kPa at 0.2 m/s)
-    servo.max_velocity = min(servo.max_velocity, GROWTH_SPEED)
     final_ratio = _settle(
         sim,
         history,
