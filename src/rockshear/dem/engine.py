@@ -65,6 +65,7 @@ from .integrate import (
     translate_bodies,
 )
 from .neighbours import rebuild_neighbour_lists
+from .ordering import cell_order, renumber_bodies
 from .timestep import critical_time_step
 
 
@@ -245,7 +246,6 @@ class Simulation:
         track_sphere_orientation=False,
         threads=1,
     ):
-        self.scene = scene
         self.threads = _thread_count(threads)
         self.bodies, self.spheres, self.walls = scene.build()
         if not 0.0 <= local_damping < 1.0:
@@ -463,6 +463,29 @@ class Simulation:
         self.bodies.mass[:] *= factor**3
         self.bodies.principal_inertia[:] *= factor**5
         self.bodies.angular_momentum[:] *= factor**5
+
+    def sort_bodies_by_cell(self):
+        """Renumber the bodies in the order of the neighbour grid's cells of their centroids
+        (dem/ordering.py), so that spheres near in space are near in memory; returns the
+        order: new body k is the old body order[k]. Contacts keep their history and the
+        neighbour lists are rebuilt, so the motion is the same up to rounding. Indices taken
+        before (from the Scene, or per-body arrays of the caller) must be permuted too."""
+        reach = 2.0 * float(self.spheres.radius.max()) + self.params.skin
+        order = cell_order(
+            self.bodies.position, self.params.domain_lo, self.params.domain_hi, reach
+        )
+        renumber_bodies(
+            self.bodies,
+            self.spheres,
+            self.pairs,
+            int(self.counters[S.N_PAIRS]),
+            self.wall_contacts,
+            int(self.counters[S.N_WALL_PAIRS]),
+            order,
+        )
+        self._reference_position = self._reference_position[order]
+        self._rebuild_now()
+        return order
 
     def set_gravity(self, gravity):
         """Change gravity; the energy budget restarts (gravity work is m g . displacement)."""
