@@ -4,6 +4,9 @@
     python docs/bench/scaling.py --parents 700 7000 --threads 1 2 --repeat 3
     python docs/bench/scaling.py --plot-only      # the figure again from scaling.csv
 
+Each size is timed with the bodies renumbered by cell (the default, as specimens are) and in
+placement order (random in space), on the same packing.
+
 Each point is one ``rockshear bench --json`` process run alone (its ``max_rss_mb`` is that
 process's peak memory), timing the same steps ``--repeat`` times from the same state and
 reporting the median. The packing of each size is built first by an untimed call (cached in
@@ -28,6 +31,7 @@ CSV = HERE / "scaling.csv"
 PNG = HERE / "scaling.png"
 FIELDS = [
     "particles",
+    "order",
     "parents",
     "bodies",
     "spheres",
@@ -45,7 +49,7 @@ FIELDS = [
 MEMBERS = {"clumps": 3.5, "spheres": 1.0}  # spheres per particle, to size the steps
 
 
-def bench(particles, parents, threads, steps, repeat):
+def bench(particles, parents, threads, steps, repeat, order="cell"):
     command = [
         sys.executable,
         "-m",
@@ -57,6 +61,7 @@ def bench(particles, parents, threads, steps, repeat):
         f"--threads={threads}",
         f"--steps={steps}",
         f"--repeat={repeat}",
+        f"--order={order}",
     ]
     result = subprocess.run(command, capture_output=True, text=True, check=True)
     return json.loads(result.stdout)
@@ -74,20 +79,21 @@ def measure(args):
             # build (or load) the packing outside the timing, on the most threads
             bench(particles, parents, max(args.threads), 1, 1)
             steps = steps_for(particles, parents, args.sphere_steps)
-            for threads in args.threads:
-                load = os.getloadavg()[0]
-                r = bench(particles, parents, threads, steps, args.repeat)
-                row = {k: r.get(k) for k in FIELDS}
-                row["ns_per_sphere_step"] = 1e9 / r["sphere_steps_per_s"]
-                row["load_before"] = load
-                rows.append(row)
-                print(
-                    f"{particles:8} N={parents:6} threads={r['threads']} "
-                    f"{row['ns_per_sphere_step']:6.1f} ns/sphere-step "
-                    f"{r['max_rss_mb']:6.0f} MB  (load {load:.2f})",
-                    flush=True,
-                )
-                write_csv(rows)  # as it goes: a long sweep keeps what it measured
+            for order in args.orders:
+                for threads in args.threads:
+                    load = os.getloadavg()[0]
+                    r = bench(particles, parents, threads, steps, args.repeat, order)
+                    row = {k: r.get(k) for k in FIELDS}
+                    row["ns_per_sphere_step"] = 1e9 / r["sphere_steps_per_s"]
+                    row["load_before"] = load
+                    rows.append(row)
+                    print(
+                        f"{particles:8} N={parents:6} {order:9} threads={r['threads']} "
+                        f"{row['ns_per_sphere_step']:6.1f} ns/sphere-step "
+                        f"{r['max_rss_mb']:6.0f} MB  (load {load:.2f})",
+                        flush=True,
+                    )
+                    write_csv(rows)  # as it goes: a long sweep keeps what it measured
     return rows
 
 
@@ -103,7 +109,7 @@ def read_csv():
         rows = list(csv.DictReader(f))
     for row in rows:
         for k in FIELDS:
-            if k != "particles":
+            if k not in ("particles", "order"):
                 row[k] = float(row[k])
     return rows
 
@@ -117,28 +123,37 @@ def plot(rows):
     fig, (ax_t, ax_m, ax_s) = plt.subplots(1, 3, figsize=(13, 4))
     styles = {"clumps": "o-", "spheres": "s--"}
     kinds = sorted({r["particles"] for r in rows})
+    orders = sorted({r["order"] for r in rows})
+    default = [r for r in rows if r["order"] == "cell"]  # memory and threads: default order
     for kind in kinds:
-        for threads in sorted({r["threads"] for r in rows if r["particles"] == kind}):
-            pts = sorted(
-                (r["spheres"], r["ns_per_sphere_step"])
-                for r in rows
-                if r["particles"] == kind and r["threads"] == threads
-            )
-            if pts:
-                x, y = zip(*pts, strict=True)
-                ax_t.plot(x, y, styles[kind], label=f"{kind}, {threads:g} thread(s)")
+        for order in orders:
+            for threads in sorted({r["threads"] for r in rows if r["particles"] == kind}):
+                pts = sorted(
+                    (r["spheres"], r["ns_per_sphere_step"])
+                    for r in rows
+                    if r["particles"] == kind and r["threads"] == threads and r["order"] == order
+                )
+                if pts:
+                    x, y = zip(*pts, strict=True)
+                    ax_t.plot(
+                        x,
+                        y,
+                        styles[kind],
+                        alpha=1.0 if order == "cell" else 0.4,
+                        label=f"{kind}, {order} order, {threads:g} thread(s)",
+                    )
         one = sorted(
             (r["spheres"], r["max_rss_mb"])
-            for r in rows
+            for r in default
             if r["particles"] == kind and r["threads"] == 1
         )
         if one:
             x, y = zip(*one, strict=True)
             ax_m.plot(x, y, styles[kind], label=kind)
-        serial = {r["parents"]: r for r in rows if r["particles"] == kind and r["threads"] == 1}
+        serial = {r["parents"]: r for r in default if r["particles"] == kind and r["threads"] == 1}
         speedup = sorted(
             (r["spheres"], serial[r["parents"]]["wall_s"] / r["wall_s"])
-            for r in rows
+            for r in default
             if r["particles"] == kind and r["threads"] == 2 and r["parents"] in serial
         )
         if speedup:
@@ -170,6 +185,13 @@ def main(argv=None):
     parser.add_argument("--particles", nargs="+", default=["clumps", "spheres"])
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--orders",
+        nargs="+",
+        default=["cell", "placement"],
+        choices=["cell", "placement"],
+        help="body orders to time (rockshear bench --order)",
+    )
     parser.add_argument(
         "--sphere-steps", type=float, default=1e8, help="work per point (default 1e8)"
     )

@@ -2,7 +2,8 @@
 
 rockshear specimen --config CONFIG.yaml --gradation A --seed 1 -o SPECIMEN.nc
 rockshear shear --config CONFIG.yaml SPECIMEN.nc --normal-stress-kpa 100 --stiffness 1e8 -o RUN.nc
-rockshear bench [--particles clumps|spheres] [--parents N] [--threads N] [--repeat N] [--json]
+rockshear bench [--particles clumps|spheres] [--parents N] [--threads N] [--repeat N]
+                [--order cell|placement] [--json]
 rockshear export-vtk RUN.nc [-o OUT_DIR]
 rockshear makespan BENCHMARK_DIR [--cores N ...] [--nodes K ...] [--cores-per-node C]
 rockshear workflow [SNAKEMAKE ARGS]   (checks the config files, then runs snakemake)
@@ -103,6 +104,13 @@ def build_parser():
         default=1,
         help="time the steps N times from the same state, report the median (default 1)",
     )
+    bench.add_argument(
+        "--order",
+        choices=("cell", "placement"),
+        default="cell",
+        help="bodies renumbered by cell, as specimens are, or left in placement order "
+        "(default cell)",
+    )
     for command in (specimen, shear, bench):
         command.add_argument(
             "--threads",
@@ -161,7 +169,13 @@ def _run(args):
         from .bench.benchmark import main as bench_main
 
         bench_main(
-            args.particles, args.steps, args.json, args.parents, args.repeat, args.threads or 1
+            args.particles,
+            args.steps,
+            args.json,
+            args.parents,
+            args.repeat,
+            args.threads or 1,
+            args.order,
         )
         return 0
     if args.command == "export-vtk":

@@ -103,3 +103,13 @@ def test_bench_reports_threads_parents_and_peak_memory(cache_env):
     assert report["parents"] == 40
     assert report["threads"] == min(2, report["threads"]) >= 1
     assert 50 < report["max_rss_mb"] < 2000  # the interpreter, numba and the packing
+
+
+def test_both_body_orders_time_the_same_packing(cache_env):
+    """Renumbering by cell is a permutation: the same bodies and spheres, and after the
+    timed steps (the same motion up to rounding) the same contacts within 2 %."""
+    cell = json.loads(_bench(cache_env, "--json", "--order", "cell"))
+    placement = json.loads(_bench(cache_env, "--json", "--order", "placement"))
+    assert (cell["order"], placement["order"]) == ("cell", "placement")
+    assert (cell["bodies"], cell["spheres"]) == (placement["bodies"], placement["spheres"])
+    assert cell["contacts"] == pytest.approx(placement["contacts"], rel=0.02)

@@ -136,17 +136,34 @@ def deposit_and_compact(sim, box, walls, progress):
     progress(f"packing ready at t = {sim.time:.3f} s, {sim.step} steps")
 
 
+ORDERS = ("cell", "placement")
+
+
 def run_benchmark(
-    particles="clumps", steps=20000, progress=print, n_parents=N_PARENTS, repeat=1, threads=1
+    particles="clumps",
+    steps=20000,
+    progress=print,
+    n_parents=N_PARENTS,
+    repeat=1,
+    threads=1,
+    order="cell",
 ):
     """Time ``steps`` steps ``repeat`` times, each from the same state (so each repetition
     does exactly the same work) and report the median repetition: on a shared machine the
     median of several is the figure, a single run may land in a burst of other load.
 
     ``max_rss_mb`` is the process's peak resident memory (getrusage), building or loading
-    the packing included: what a run of this size needs."""
+    the packing included: what a run of this size needs.
+
+    ``order``: "cell" renumbers the bodies by cell before timing, as a specimen is; with
+    "placement" they stay in the order they were placed (random in space), for comparison.
+    Both time the same packing."""
+    if order not in ORDERS:
+        raise ValueError(f"--order must be one of {list(ORDERS)}, got {order!r}")
     drop_stale_cache()
     sim, box, walls = dense_packing(particles, progress, n_parents, threads)
+    if order == "cell":
+        sim.sort_bodies_by_cell()
     for name in MOVING_WITH_UPPER_BOX:
         sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
     sim.run(1)  # compile (or load the cache) outside the timing
@@ -178,6 +195,7 @@ def run_benchmark(
         "contacts_per_sphere": 2.0 * pair_contacts / n_spheres + wall_contacts / n_spheres,
         "rebuilds": sim.n_rebuilds - rebuilds,
         "threads": sim.threads,
+        "order": order,
         "parents": int(n_parents),
         "box_m": [bench_box(n_parents).length, bench_box(n_parents).width],
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
@@ -196,11 +214,12 @@ def format_report(r):
             f"  contacts/sphere     {r['contacts_per_sphere']:.2f}",
             f"  neighbour rebuilds  {r['rebuilds']}",
             f"  threads             {r['threads']}",
+            f"  body order          {r['order']}",
             f"  peak memory         {r['max_rss_mb']:.0f} MB (max RSS of the process)",
         ]
     )
 
 
-def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1):
-    result = run_benchmark(particles, steps, logger.info, n_parents, repeat, threads)
+def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1, order="cell"):
+    result = run_benchmark(particles, steps, logger.info, n_parents, repeat, threads, order)
     print(json.dumps(result) if as_json else format_report(result))

@@ -429,6 +429,9 @@ def generate_specimen(config, gradation, seed, progress=None):
         friction=contact["wall_friction"],
     )
     sim = _preparation_simulation(scene, config, 1.0 if column else spec["initial_scale"])
+    # placement is random in space: renumbered by cell, neighbours share cache lines
+    order = sim.sort_bodies_by_cell()
+    names, diameters = [names[k] for k in order], diameters[order]
     top = walls["top_plate"]
     area = box.length * box.width
     bound = 1e3 * spec["preparation_stress_kpa"]
