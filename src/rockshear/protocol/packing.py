@@ -20,6 +20,32 @@ def _clump_in_world(template, properties, volume, rotation):
     return clump.offsets @ body_to_world.T, clump.radii
 
 
+class _PlacedSpheres:
+    """Centres and radii of the member spheres placed so far, in arrays that grow by
+    doubling (appending by copying would cost O(N^2) for N clumps)."""
+
+    def __init__(self):
+        self._centres, self._radii, self.n = np.empty((64, 3)), np.empty(64), 0
+
+    @property
+    def centres(self):
+        return self._centres[: self.n]
+
+    @property
+    def radii(self):
+        return self._radii[: self.n]
+
+    def add(self, centres, radii):
+        k = self.n + len(radii)
+        if k > len(self._radii):
+            size = max(2 * len(self._radii), k)
+            self._centres = np.resize(self._centres, (size, 3))
+            self._radii = np.resize(self._radii, size)
+        self._centres[self.n : k] = centres
+        self._radii[self.n : k] = radii
+        self.n = k
+
+
 def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0.001, **material):
     """Add one clump per parent diameter; returns (template name of each clump, column top z).
 
@@ -27,9 +53,19 @@ def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0
     between clumps and the box walls. Raises ValueError if a clump cannot be placed.
     """
     properties = {t.name: union_mass_properties(t.centres, t.radii) for t in templates}
-    placed_centres = np.empty((0, 3))
-    placed_radii = np.empty(0)
+    placed = _PlacedSpheres()
     band_floor = 0.0
+    # the column climbs: a sphere more than `window` below the band floor is out of reach of
+    # every later clump, so the spheres placed before the first one above it are skipped
+    largest = max(
+        float(np.max(np.linalg.norm(o, axis=1) + r))
+        for o, r in (
+            _clump_in_world(t, properties[t.name], np.pi / 6.0 * max(diameters) ** 3, np.eye(3))
+            for t in templates
+        )
+    )
+    window = 4.0 * largest + 3.0 * gap
+    skipped = 0
     names = []
     for d in diameters:
         template = templates[rng.integers(len(templates))]
@@ -40,6 +76,9 @@ def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0
         low = (offsets - radii[:, None]).min(axis=0) - gap
         high = (offsets + radii[:, None]).max(axis=0) + gap
         band = high[2] - low[2]
+        # as in place_clumps_in_box: a placed sphere farther than this along x or y is clear
+        # of every member by more than the gap, so only the others are checked
+        reach = np.linalg.norm(offsets, axis=1).max() + radii.max() + gap + 1e-3
         for attempt in range(10_000):
             centre = np.array(
                 [
@@ -49,7 +88,15 @@ def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0
                 ]
             )
             members = centre + offsets
+            while skipped < placed.n and placed.centres[skipped, 2] < band_floor - window:
+                skipped += 1
+            placed_centres, placed_radii = placed.centres[skipped:], placed.radii[skipped:]
             nearby = np.abs(placed_centres[:, 2] - centre[2]) < band + 2 * radii.max() + gap
+            nearby[nearby] = np.all(
+                np.abs(placed_centres[nearby, :2] - centre[:2])
+                < reach + placed_radii[nearby][:, None],
+                axis=1,
+            )
             if nearby.any():
                 others = placed_centres[nearby]
                 clearance = (
@@ -70,10 +117,9 @@ def place_clumps_in_column(scene, box, diameters, templates, rng, density, gap=0
                 f" (wall_height = {box.wall_height} m)"
             )
         scene.add_clump(template.name, centre, np.pi / 6.0 * d**3, density, rotation, **material)
-        placed_centres = np.vstack([placed_centres, members])
-        placed_radii = np.concatenate([placed_radii, radii])
+        placed.add(members, radii)
         names.append(template.name)
-    return names, float((placed_centres[:, 2] + placed_radii).max())
+    return names, float((placed.centres[:, 2] + placed.radii).max())
 
 
 def place_clumps_in_box(
@@ -86,8 +132,7 @@ def place_clumps_in_box(
     Raises ValueError if a clump finds no room (``scale`` too large for the box).
     """
     properties = {t.name: union_mass_properties(t.centres, t.radii) for t in templates}
-    placed_centres = np.empty((0, 3))
-    placed_radii = np.empty(0)
+    placed = _PlacedSpheres()
     names = []
     for d in diameters:
         template = templates[rng.integers(len(templates))]
@@ -103,6 +148,7 @@ def place_clumps_in_box(
         for _ in range(100_000):
             centre = rng.uniform(-low, np.array([box.length, box.width, box.height]) - high)
             members = centre + offsets
+            placed_centres, placed_radii = placed.centres, placed.radii
             if placed_radii.size == 0:
                 break
             near = np.all(np.abs(placed_centres - centre) < reach + placed_radii[:, None], axis=1)
@@ -121,7 +167,6 @@ def place_clumps_in_box(
                 "lower specimen.initial_scale"
             )
         scene.add_clump(template.name, centre, volume, density, rotation, **material)
-        placed_centres = np.vstack([placed_centres, members])
-        placed_radii = np.concatenate([placed_radii, radii])
+        placed.add(members, radii)
         names.append(template.name)
     return names
