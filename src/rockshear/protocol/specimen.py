@@ -80,7 +80,7 @@ SPECIMEN_WALLS = (
     "top_plate",
 )
 METHODS = ("radius_expansion", "friction_reduction", "deposit")
-GROWTH_SPEED = 0.01  # m/s, the fastest a clump surface moves while growing
+SETTLING_SPEED = 0.01  # m/s, the fastest the plate moves while the specimen settles
 # growth and plate aim at this fraction of specimen.preparation_stress_kpa: their stress
 # fluctuates up to about twice the aim (radius expansion of gradation C at 0.5: 37-53 kPa
 # under a 50 kPa bound)
@@ -170,8 +170,8 @@ def _grow(sim, history, servo, box, spec, bound, say):
 
     Each interval of ``interval_steps`` the length scale s of every clump changes by
     ds = min(ds_v, r (1 - s)) (1 - sigma / sigma_t), r = 2e-3, ds_v the step at which a
-    surface moves at GROWTH_SPEED, sigma the largest wall stress and sigma_t = SERVO_FRACTION
-    x the bound:
+    surface moves at ``specimen.growth_speed``, sigma the largest wall stress and
+    sigma_t = SERVO_FRACTION x the bound:
     the growth slows as the clumps near their size (a jammed packing gains ~1e8 Pa per unit
     of ds, so ds must be ~1e-5 by then) and reverses while the stress is above sigma_t, which
     relieves overlaps at once. Within 1e-5 of the parent size, the steering stress below
@@ -191,7 +191,7 @@ def _grow(sim, history, servo, box, spec, bound, say):
     scale = spec["initial_scale"]
     target = SERVO_FRACTION * bound
     radius = float(np.mean(sim.spheres.radius)) / scale  # of the grown members
-    largest_ds = GROWTH_SPEED * interval_steps * sim.dt / radius
+    largest_ds = spec["growth_speed"] * interval_steps * sim.dt / radius
     friction = float(sim.spheres.friction[0])
     stop = sim.time + spec["max_time"]
     window = max(1, int(0.05 / (interval_steps * sim.dt)))  # stall test every 0.05 s
@@ -300,12 +300,12 @@ def _settle(sim, history, servo, holding_stress, ratio, max_time):
     """Run under the plate at the holding stress until the unbalanced-force ratio is below
     ``ratio``; returns the final ratio.
 
-    The plate follows the specimen down (no floor) at GROWTH_SPEED at most: a plate left
+    The plate follows the specimen down (no floor) at SETTLING_SPEED at most: a plate left
     above the specimen (by a yield, or by the packing sinking under gravity) would otherwise
     meet it at the compaction velocity and overshoot the bound many times (C: 364 kPa at
     0.2 m/s against 50 kPa)."""
     servo.floor = 0.0
-    servo.max_velocity = min(servo.max_velocity, GROWTH_SPEED)
+    servo.max_velocity = min(servo.max_velocity, SETTLING_SPEED)
     stop = sim.time + max_time
     current = np.inf
     check = max(1, int(0.005 / (servo.interval_steps * sim.dt)))

@@ -95,6 +95,7 @@ properties:
         maximum: 1
         default: 0.7
       time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "preparation: dt = this x the critical step of the grown clumps, at most the critical step of the placed ones"}
+      growth_speed: {type: number, exclusiveMinimum: 0, default: 0.01, description: "radius expansion: the fastest a clump surface moves while growing, m/s"}
       growth_friction: {type: number, minimum: 0, default: 0.0, description: "particle friction while the clumps grow (radius_expansion)"}
       friction_reduction_factor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "friction x this after each equilibrium above the target height (friction_reduction)"}
       deposition_friction:
