@@ -8,7 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from rockshear.store.provenance import ENGINE_FILES, analysis_version, engine_version
+from rockshear.store.provenance import (
+    ENGINE_FILES,
+    analysis_version,
+    engine_version,
+    packing_version,
+)
 
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "rockshear"
 
@@ -85,3 +90,21 @@ def test_every_definition_left_out_of_the_engine_version_exists():
         tree = ast.parse((PACKAGE / name).read_text())
         defined = {getattr(node, "name", None) for node in tree.body}
         assert set(skipped) <= defined, name
+
+
+def test_the_bench_packing_version_follows_the_engine_and_the_placement_only(package):
+    """The cached bench packings stay valid through edits to the specimen preparation and
+    the test protocol, and are rebuilt after an edit to the engine or the placement."""
+    before = packing_version(package)
+    assert before == packing_version()
+    _edit(package / "protocol" / "specimen.py", "BOX_SIZE_RULE = 7.0", "BOX_SIZE_RULE = 7.5")
+    assert packing_version(package) == before
+    _edit(package / "protocol" / "packing.py", "3.0 * gap", "3.5 * gap")
+    placement = packing_version(package)
+    assert placement != before
+    _edit(
+        package / "dem" / "neighbours.py",
+        "min(max(c, 0), n_cells - 1)",
+        "max(min(c, n_cells - 1), 0)",
+    )
+    assert packing_version(package) != placement

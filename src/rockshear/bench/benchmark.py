@@ -29,7 +29,7 @@ from ..dem.scene import Scene
 from ..protocol.packing import place_clumps_in_column
 from ..protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
 from ..protocol.templates import default_templates
-from ..store.provenance import engine_version
+from ..store.provenance import packing_version
 
 logger = logging.getLogger(__name__)
 
@@ -87,9 +87,10 @@ def dense_packing(particles="clumps", progress=print, n_parents=N_PARENTS, threa
     is the same for any thread count)."""
     scene, box, walls = build_scene(particles, n_parents)
     sim = Simulation(scene, damp_gravity=False, threads=threads)
-    # the key changes with the version, the engine sources and the layout of the state arrays
+    # the key changes with the version, the code that builds the packing and the layout of
+    # the state arrays
     layout = ",".join(sorted(sim.state_arrays()))
-    recipe = f"{__version__}-{engine_version()}-{particles}-{n_parents}-{SEED}-{layout}"
+    recipe = f"{__version__}-{packing_version()}-{particles}-{n_parents}-{SEED}-{layout}"
     key = hashlib.sha1(recipe.encode()).hexdigest()[:12]
     path = _cache_dir() / f"packing-{particles}-{n_parents}-{key}.npz"
     if path.exists():

@@ -93,6 +93,22 @@ def engine_version(package_dir=None):
     return _code_hash(Path(package_dir), ENGINE_FOLDERS, ENGINE_DATA, ENGINE_FILES)
 
 
+# What the bench packing depends on: the engine, the placement, the box and the templates,
+# and the bench module that deposits it (not the specimen preparation or the test protocol)
+PACKING_FILES = {
+    "protocol/packing.py": (),
+    "protocol/shear_box.py": (),
+    "protocol/templates.py": (),
+    "bench/benchmark.py": (),
+}
+
+
+def packing_version(package_dir=None):
+    """A hash of the code the bench packing is built with; keys its cache."""
+    root = PACKAGE_DIR if package_dir is None else Path(package_dir)
+    return _code_hash(root, ("dem",), ENGINE_DATA, PACKING_FILES)
+
+
 def analysis_version(package_dir=None):
     """A hash of the analysis, figure, export and store code: a change redraws, never
     resimulates."""
