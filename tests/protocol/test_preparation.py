@@ -64,15 +64,30 @@ def test_radius_expansion_that_jams_at_full_friction_lowers_it_to_reach_the_targ
 
 
 @pytest.mark.slow
-def test_a_frictionless_jam_lets_the_plate_yield_and_records_the_miss_of_the_target():
+def test_a_frictionless_jam_lets_the_plate_yield_and_records_the_miss_of_the_target(
+    monkeypatch,
+):
     """Parents of 22-28 mm in the 0.10 m box jam frictionless under 12.5 kPa before they
     reach their size: the plate yields within the bound, and the specimen says by how much
-    it is looser than the target (0.003 here: within the default tolerance of 0.005)."""
+    it is looser than the target (0.003 here: within the default tolerance of 0.005).
+
+    The yielding plate moves no faster than the clumps grow: at the compaction velocity it
+    came back onto the specimen after every lift-off, and its stress, averaging the growth's
+    aim, stalled the growth (C seed 4 of the study's config)."""
     config = tiny_config()
     config["gradations"]["T"] = {"d_min": 0.022, "d_max": 0.028}
     config["specimen"]["preparation_stress_kpa"] = 25.0
     config["specimen"]["porosity_tolerance"] = 1e-4  # any miss is reported
+    plate_speeds = []
+    step = specimen_module.PlateServo.step
+
+    def recorded_step(servo, target, stress):
+        step(servo, target, stress)
+        plate_speeds.append(abs(float(servo.sim.walls.velocity[servo.top, 2])))
+
+    monkeypatch.setattr(specimen_module.PlateServo, "step", recorded_step)
     m = generate_specimen(config, "T", 1).metadata
+    assert plate_speeds and max(plate_speeds) <= config["specimen"]["growth_speed"] * (1 + 1e-12)
     assert m["porosity_error"] > 1e-4  # looser than the target: the plate rose
     assert (
         f"misses the target {m['target_porosity']:.4f} by {m['porosity_error']:+.4f}"

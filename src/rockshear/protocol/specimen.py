@@ -200,6 +200,10 @@ def _grow(sim, history, servo, box, spec, bound, say):
     yielding = False
 
     def yield_plate(reason):
+        # the plate rises as the clumps grow, no faster: a plate off the specimen would
+        # otherwise come back at the compaction velocity, hit it and lift off again, every
+        # other interval, its stress averaging sigma_t so that the growth stalls (C seed 4)
+        servo.max_velocity = min(servo.max_velocity, spec["growth_speed"])
         porosity = 1.0 - (1.0 - _target_porosity(spec)) * scale**3
         say(
             f"{reason} at {scale:.4f} x size (porosity {porosity:.4f}, friction {friction:.3g}, "
