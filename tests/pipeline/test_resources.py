@@ -15,6 +15,7 @@ from rockshear.pipeline import resources, stages
 from rockshear.pipeline.config import load_config
 from rockshear.protocol.specimen import parent_diameters
 from rockshear.protocol.templates import default_templates
+from rockshear.protocol.time_step import run_time_step_safety
 
 STUDY = load_config(Path(__file__).resolve().parents[2] / "config" / "config.yaml")
 
@@ -33,7 +34,7 @@ def _engine_time_step(config, gradation, stiffness):
     wall_stiffness = config["contact"]["wall_stiffness_factor"] * stiffness
     scene.add_wall((0, 0, -0.5), (0, 0, 1), (1, 0, 0), 1, 1, normal_stiffness=wall_stiffness)
     critical, _ = critical_time_step(*scene.build())
-    return config["engine"]["time_step_safety"] * critical
+    return run_time_step_safety(config["engine"], stiffness) * critical
 
 
 @pytest.mark.parametrize("gradation", ["A", "B", "C"])

@@ -27,8 +27,16 @@ def test_the_thread_count_is_not_part_of_what_a_job_depends_on():
         assert "dt" in part(four)["engine"]  # the rest of the section stays
 
 
-def test_the_runs_time_step_safety_reruns_runs_not_specimens():
-    default, whole = validate({}), validate({"engine": {"time_step_safety": 1.0}})
+@pytest.mark.parametrize(
+    "engine",
+    [
+        {"time_step_safety": 1.0},
+        {"soft_contact_time_step_safety": 0.5},
+        {"soft_contact_stiffness": 5e8},
+    ],
+)
+def test_the_runs_time_step_safety_reruns_runs_not_specimens(engine):
+    default, whole = validate({}), validate({"engine": engine})
     assert stages.shear_slice(default) != stages.shear_slice(whole)
     assert stages.specimen_slice(default, "A") == stages.specimen_slice(whole, "A")
     finer = validate({"specimen": {"time_step_safety": 0.4}})
@@ -47,3 +55,14 @@ def test_the_preparation_engine_gets_the_configured_threads():
     scene.add_sphere((0.0, 0.0, 0.0), 0.01, 2650.0)
     sim = _preparation_simulation(scene, validate({"engine": {"threads": 2}}), 0.7)
     assert sim.threads == min(2, numba.config.NUMBA_NUM_THREADS)
+
+
+def test_soft_contacts_take_their_own_time_step_safety():
+    """At the study's 1e8 N/m and below the runs step at 1 x the critical step; the
+    calibration's stiffer runs keep 0.5 (docs/numerics.md)."""
+    from rockshear.protocol.time_step import run_time_step_safety
+
+    engine = validate({})["engine"]
+    assert [run_time_step_safety(engine, k) for k in (1e7, 1e8, 5e8, 1e9)] == [1, 1, 0.5, 0.5]
+    engine = validate({"engine": {"soft_contact_stiffness": 5e8}})["engine"]
+    assert run_time_step_safety(engine, 5e8) == 1.0

@@ -50,7 +50,11 @@ def specimen_path(outdir, specimens, gradation, seed):
 def run_once(outdir, specimen, gradation, seed, stress, safety, velocity):
     """One run's row; the run file is made if missing (its wall time then measured)."""
     config = validate(
-        {"engine": {"time_step_safety": safety}, "test": {"shear_velocity": velocity}}
+        {
+            # the factor at every stiffness (protocol/time_step.py)
+            "engine": {"time_step_safety": safety, "soft_contact_time_step_safety": safety},
+            "test": {"shear_velocity": velocity},
+        }
     )
     path = outdir / "runs" / f"{gradation}_seed{seed}_{stress:g}kPa_f{safety:g}_v{velocity:g}.nc"
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..protocol.time_step import run_time_step_safety
 from . import stages
 
 DEFAULT_THROUGHPUT = {"shear": 3.0e6, "specimen": 1.5e6}  # clump-steps per second, one core
@@ -101,14 +102,15 @@ def particle_count(config, gradation, dry_density=None):
 
 def time_step(config, gradation, stiffness, safety=None):
     """The time step (s) of a run of ``gradation`` at particle stiffness ``stiffness`` (N/m),
-    at ``safety`` x the critical step (default: the runs' ``engine.time_step_safety``)."""
+    at ``safety`` x the critical step (default: the runs' factor at that stiffness)."""
     if config["engine"].get("dt"):
         return float(config["engine"]["dt"])
     d_min = float(config["gradations"][gradation]["d_min"])
     mass = config["specimen"]["solid_density"] * math.pi / 6.0 * d_min**3
     partner = stiffness * max(1.0, config["contact"]["wall_stiffness_factor"])
     series = stiffness * partner / (stiffness + partner)
-    safety = config["engine"]["time_step_safety"] if safety is None else safety
+    if safety is None:
+        safety = run_time_step_safety(config["engine"], stiffness)
     return safety * CLUMP_DT_FACTOR * math.sqrt(mass / series)
 
 

@@ -262,12 +262,16 @@ def _engine(config):
     return canonical(engine, schema()["properties"]["engine"])
 
 
+# the runs' time-step settings (protocol/time_step.py), which no specimen depends on
+RUN_TIME_STEP_KEYS = ("time_step_safety", "soft_contact_time_step_safety", "soft_contact_stiffness")
+
+
 def specimen_slice(config, gradation):
     """What a specimen depends on: its gradation, the specimen recipe (its own time-step
     safety included), the templates, the contact law and the engine settings but the runs'
     time-step safety."""
     gradations = canonical({gradation: config["gradations"][gradation]}, _gradations_schema())
-    engine = {k: v for k, v in _engine(config).items() if k != "time_step_safety"}
+    engine = {k: v for k, v in _engine(config).items() if k not in RUN_TIME_STEP_KEYS}
     return {
         "contact": _section(config, "contact"),
         "engine": engine,

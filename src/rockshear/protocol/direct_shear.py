@@ -39,6 +39,7 @@ from ..dem.vector import matrix_from_quaternion
 from . import measurements as M
 from .shear_box import MOVING_WITH_UPPER_BOX, UPPER_BOX, ShearBox
 from .templates import templates_from_mapping
+from .time_step import run_time_step_safety
 
 QUASI_STATIC_LIMIT = 1e-3
 # servo intervals per call into numba at most: progress and checkpoints every few seconds
@@ -146,7 +147,7 @@ class DirectShearTest:
             dt=config["engine"]["dt"],
             local_damping=config["contact"]["local_damping"],
             viscous_damping=config["contact"]["viscous_damping"],
-            time_step_safety=config["engine"]["time_step_safety"],
+            time_step_safety=run_time_step_safety(config["engine"], stiffness),
             threads=config["engine"].get("threads", 1),
         )
         self.top = self.walls["top_plate"]
