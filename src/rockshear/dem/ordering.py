@@ -13,6 +13,8 @@ physics is unchanged and only the summation order, hence the rounding, differs.
 
 import numpy as np
 
+from . import state as S
+
 
 def cell_order(centroids, lo, hi, reach):
     """The body order (old index of each new body) by the cell of the centroid on a grid of
@@ -51,7 +53,7 @@ def _renumber_pairs(pairs, n_pairs, new_of_old):
         pairs_vectors[:n_pairs][swapped] *= -1.0
     first, second = np.where(swapped, b, a), np.where(swapped, a, b)
     order = np.lexsort((second, first))
-    for name in PAIR_FIELDS:
+    for name in S.PAIR_CARRIED:
         array = getattr(pairs, name)
         array[:n_pairs] = array[:n_pairs][order]
     pairs.first[:n_pairs] = first[order]
@@ -62,7 +64,7 @@ def _renumber_pairs(pairs, n_pairs, new_of_old):
 def _renumber_wall_contacts(contacts, n_contacts, new_of_old):
     sphere = new_of_old[contacts.sphere[:n_contacts]]
     order = np.lexsort((contacts.wall[:n_contacts], sphere))
-    for name in WALL_CONTACT_FIELDS:
+    for name in ("wall", *S.WALL_CARRIED):
         array = getattr(contacts, name)
         array[:n_contacts] = array[:n_contacts][order]
     contacts.sphere[:n_contacts] = sphere[order]
@@ -72,35 +74,6 @@ def _renumber_wall_contacts(contacts, n_contacts, new_of_old):
 def _csr_starts(starts, sorted_ids):
     """starts[s]:starts[s + 1] is the run of ``sorted_ids`` equal to s."""
     starts[:] = np.searchsorted(sorted_ids, np.arange(starts.shape[0]), side="left")
-
-
-# per-contact history and material carried over (the slots are reassigned by the rebuild)
-PAIR_FIELDS = (
-    "normal_force",
-    "dashpot_force",
-    "normal_velocity",
-    "shear_force",
-    "force",
-    "point",
-    "normal_stiffness",
-    "shear_stiffness",
-    "friction",
-    "friction_work",
-    "viscous_work",
-)
-WALL_CONTACT_FIELDS = (
-    "wall",
-    "normal_force",
-    "dashpot_force",
-    "normal_velocity",
-    "shear_force",
-    "force",
-    "torque",
-    "point",
-    "normal_stiffness",
-    "shear_stiffness",
-    "friction",
-)
 
 
 def renumber_bodies(bodies, spheres, pairs, n_pairs, wall_contacts, n_wall_contacts, order):

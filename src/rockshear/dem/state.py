@@ -150,6 +150,23 @@ N_ACCUMULATORS = 5
 OK, NOT_FINITE, EXCESSIVE_OVERLAP, LEFT_DOMAIN, PAIR_CAPACITY, WALL_CAPACITY = range(6)
 
 
+# What a listed contact carries from step to step besides its ends: its history (forces of
+# the last step, where it acted) and its combined material; the force slots and the work
+# terms are rewritten every step or at the rebuild.
+PAIR_CARRIED = (
+    "normal_force",
+    "dashpot_force",
+    "normal_velocity",
+    "shear_force",
+    "force",
+    "point",
+    "normal_stiffness",
+    "shear_stiffness",
+    "friction",
+)
+WALL_CARRIED = (*PAIR_CARRIED[:5], "torque", *PAIR_CARRIED[5:])
+
+
 def empty_pair_contacts(n_spheres, capacity):
     c = int(capacity)
     return PairContacts(
@@ -206,19 +223,7 @@ def empty_wall_contacts(n_spheres, capacity):
 def grow_pair_contacts(old, n_spheres, capacity, n_used):
     """A larger PairContacts holding the first ``n_used`` pairs of ``old`` (history kept)."""
     new = empty_pair_contacts(n_spheres, capacity)
-    for name in (
-        "first",
-        "second",
-        "normal_force",
-        "dashpot_force",
-        "normal_velocity",
-        "shear_force",
-        "force",
-        "point",
-        "normal_stiffness",
-        "shear_stiffness",
-        "friction",
-    ):
+    for name in ("first", "second", *PAIR_CARRIED):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.pair_start[:] = old.pair_start
     return new
@@ -226,20 +231,7 @@ def grow_pair_contacts(old, n_spheres, capacity, n_used):
 
 def grow_wall_contacts(old, n_spheres, capacity, n_used):
     new = empty_wall_contacts(n_spheres, capacity)
-    for name in (
-        "sphere",
-        "wall",
-        "normal_force",
-        "dashpot_force",
-        "normal_velocity",
-        "shear_force",
-        "force",
-        "torque",
-        "point",
-        "normal_stiffness",
-        "shear_stiffness",
-        "friction",
-    ):
+    for name in ("sphere", "wall", *WALL_CARRIED):
         getattr(new, name)[:n_used] = getattr(old, name)[:n_used]
     new.sphere_start[:] = old.sphere_start
     return new
