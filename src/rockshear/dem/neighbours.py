@@ -24,6 +24,18 @@ def _cell_of(x, lo, width, n_cells):
 
 
 @njit(cache=True, error_model="numpy")
+def cell_grid(lo, hi, reach):
+    """The neighbour grid over [lo, hi]: cells per axis (at least ``reach`` wide, at least
+    one) and their widths."""
+    shape = np.empty(3, np.int64)
+    width = np.empty(3)
+    for d in range(3):
+        shape[d] = max(1, int((hi[d] - lo[d]) / reach))
+        width[d] = (hi[d] - lo[d]) / shape[d]
+    return shape, width
+
+
+@njit(cache=True, error_model="numpy")
 def _sort_into_cells(positions, lo, width, shape):
     """Counting sort of the spheres by cell: (cell_start, sorted sphere ids, cell of each)."""
     m = positions.shape[0]
@@ -59,12 +71,7 @@ def find_sphere_pairs(spheres, skin, lo, hi, capacity):
     radius = spheres.radius
     body = spheres.body  # bound here: a record field read in the loop costs a reference
     m = x.shape[0]
-    reach = 2.0 * radius.max() + skin
-    shape = np.empty(3, np.int64)
-    width = np.empty(3)
-    for d in range(3):
-        shape[d] = max(1, int((hi[d] - lo[d]) / reach))
-        width[d] = (hi[d] - lo[d]) / shape[d]
+    shape, width = cell_grid(lo, hi, 2.0 * radius.max() + skin)
     cell_start, order, cell_of_sphere = _sort_into_cells(x, lo, width, shape)
     first = np.empty(capacity, np.int64)
     second = np.empty(capacity, np.int64)

@@ -14,14 +14,15 @@ physics is unchanged and only the summation order, hence the rounding, differs.
 import numpy as np
 
 from . import state as S
+from .neighbours import cell_grid
 
 
 def cell_order(centroids, lo, hi, reach):
-    """The body order (old index of each new body) by the cell of the centroid on a grid of
-    cells at least ``reach`` wide over [lo, hi], z fastest; stable within a cell."""
+    """The body order (old index of each new body) by the cell of the centroid on the
+    neighbour grid of cells at least ``reach`` wide over [lo, hi], z fastest; stable within
+    a cell."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
-    shape = np.maximum(1, ((hi - lo) / reach).astype(np.int64))
-    width = (hi - lo) / shape
+    shape, width = cell_grid(lo, hi, float(reach))
     cell = np.clip(((centroids - lo) / width).astype(np.int64), 0, shape - 1)
     key = (cell[:, 0] * shape[1] + cell[:, 1]) * shape[2] + cell[:, 2]
     return np.argsort(key, kind="stable")
