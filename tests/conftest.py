@@ -4,12 +4,12 @@ run of tiny_campaign.py, computed once per session."""
 
 import pytest
 
-from rockshear.dem.cache import drop_stale_cache
+from rockshear.dem.cache import prepare_kernels
 from tiny_campaign import NORMAL_STRESS_KPA, tiny_config
 
 
 def pytest_sessionstart(session):
-    drop_stale_cache()
+    prepare_kernels()
 
 
 @pytest.fixture(scope="session")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .dem.cache import drop_stale_cache
+from .dem.cache import prepare_kernels
 from .errors import InputError, OutputError, QualityError
 from .pipeline import stages
 from .protocol.direct_shear import (
@@ -254,7 +254,7 @@ def make_specimen(config, gradation, seed, output, stream=None, overwrite=False)
 
 
 def _make_specimen(config, gradation, seed, output, progress):
-    drop_stale_cache()
+    prepare_kernels()
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
     dataset = io.specimen_dataset(specimen, stages.specimen_slice(config, gradation))
     io.write_atomically(dataset, output)
@@ -303,7 +303,7 @@ def run_direct_shear(
     """
     # a resumed run replaces nothing finished: its output does not exist yet
     check_output(output, [specimen_path], overwrite=overwrite)
-    drop_stale_cache()
+    prepare_kernels()
     specimen = io.read_specimen(specimen_path)
     check_specimen_box(config, specimen, specimen_path)
     check_free_space(output, expected_run_bytes(config, specimen))

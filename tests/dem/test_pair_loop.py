@@ -184,20 +184,11 @@ def _host_has_avx2():
     return llvm.get_host_cpu_features().get("avx2", False)
 
 
-def _host_cost_model_rejects_gathers():
-    """LLVM's cost model for AMD Zen (znver1-3) prices gathers so high that it leaves this
-    loop scalar (seen on a znver3 host, 2026-12-18: no packed ymm arithmetic at all)."""
-    return llvm.get_host_cpu_name().startswith(("znver1", "znver2", "znver3"))
-
-
 @pytest.mark.skipif(not _host_has_avx2(), reason="needs a CPU with AVX2 gathers")
-@pytest.mark.skipif(
-    _host_cost_model_rejects_gathers(),
-    reason="LLVM keeps the loop scalar on AMD Zen 1-3 (gathers priced out); docs/engine.md",
-)
 def test_pair_loop_is_compiled_to_vector_gathers():
     """Losing the vectorisation (an aliasing array, a 2-D layout, a branch LLVM cannot
-    if-convert) costs a third of the step without failing any physics test."""
+    if-convert, or a cost model that prices gathers out: rockshear.dem.target) costs a
+    third of the step without failing any physics test."""
     sim = _packed_spheres(5)
     # a fresh compilation of the loop (the cached one carries no assembly)
     loop = njit(error_model="numpy", pipeline_class=NoAliasCompiler)(_pair_force_loop.py_func)

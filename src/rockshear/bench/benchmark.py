@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..dem.cache import drop_stale_cache
+from ..dem.cache import prepare_kernels
 from ..dem.clump import ClumpTemplate
 from ..dem.engine import Simulation
 from ..dem.scene import Scene
@@ -161,7 +161,7 @@ def run_benchmark(
     Both time the same packing."""
     if order not in ORDERS:
         raise ValueError(f"--order must be one of {list(ORDERS)}, got {order!r}")
-    drop_stale_cache()
+    prepare_kernels()
     sim, box, walls = dense_packing(particles, progress, n_parents, threads)
     if order == "cell":
         sim.sort_bodies_by_cell()

@@ -3,14 +3,24 @@
 Numba's cache of a jitted function embeds the functions it calls but is invalidated only by
 changes to its own file: a kernel edited in contact.py would be run stale through the step
 loop of engine.py. ``drop_stale_cache`` drops the whole package cache whenever any engine
-source changes. The edges that run simulations (runs, cli, bench) call it before the first
-kernel compiles; importing the engine touches nothing on disk.
+source changes. The edges that run simulations (runs, bench, the tests) call
+``prepare_kernels`` before the first kernel compiles; importing the engine touches nothing
+on disk and changes no numba setting.
 """
 
 import hashlib
 from pathlib import Path
 
+from .target import tune_for_host
+
 ENGINE_DIR = Path(__file__).resolve().parent
+
+
+def prepare_kernels():
+    """Before the first kernel compiles: the CPU tuning (``target.tune_for_host``), then a
+    cache consistent with the sources."""
+    tune_for_host()
+    drop_stale_cache()
 
 
 def drop_stale_cache():
