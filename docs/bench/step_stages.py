@@ -1,0 +1,197 @@
+"""Where a step's time goes, on 1 and 2 numba threads: each stage of the step loop timed
+alone on the bench packing (``rockshear bench``'s cached packing, bodies ordered by cell,
+the upper box moving).
+
+    python docs/bench/step_stages.py --parents 700 --steps 2000 --rounds 8
+
+Stages: the sphere-sphere pair loop (the serial kernel, the parallel kernel on one chunk and
+one thread, and on two chunks and two threads), the sphere-wall loop (serial in every case),
+the body pass (gather, translation, rotation, member placement: serial kernels on one thread,
+the parallel kernel on two) and the whole step (``Simulation.run``). Each stage runs
+``--steps`` times inside one numba loop, from the same state each time; the rounds
+alternate the variants, and each figure is the median over the rounds, in us per step.
+Rows are appended to docs/bench/step_stages.csv with ``--label``, the git commit and the load
+before.
+"""
+
+import argparse
+import csv
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+from numba import njit
+
+from rockshear.dem.cache import prepare_kernels
+
+prepare_kernels()  # the host's tuning, before any kernel is loaded
+
+from rockshear.bench.benchmark import MOVING_WITH_UPPER_BOX, SHEAR_VELOCITY, dense_packing  # noqa: E402
+from rockshear.dem import state as S  # noqa: E402
+from rockshear.dem.contact import (  # noqa: E402
+    _pair_force_chunks,
+    _pair_force_loop,
+    pair_loop_arrays,
+    sphere_wall_forces,
+)
+from rockshear.dem.integrate import (  # noqa: E402
+    move_clumps_in_parallel,
+    place_member_spheres,
+    rotate_bodies,
+    sum_body_forces,
+    translate_bodies,
+)
+
+CSV = Path(__file__).resolve().parent / "step_stages.csv"
+
+
+@njit
+def serial_pairs(arrays, dt, n, steps):
+    for _ in range(steps):
+        _pair_force_loop(*arrays, dt, 0.0, 0.5, 0, n)
+
+
+@njit
+def parallel_pairs(arrays, dt, n, chunks, steps):
+    for _ in range(steps):
+        _pair_force_chunks(*arrays, dt, 0.0, 0.5, n, chunks)
+
+
+@njit
+def wall_loop(bodies, spheres, walls, wall_contacts, n, params, accumulators, steps):
+    for _ in range(steps):
+        sphere_wall_forces(bodies, spheres, walls, wall_contacts, n, params, accumulators)
+
+
+@njit
+def serial_body_pass(bodies, spheres, pairs, wall_contacts, params, accumulators, steps):
+    for _ in range(steps):
+        sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+        translate_bodies(
+            bodies,
+            params.dt,
+            params.local_damping,
+            params.gravity,
+            params.damp_gravity,
+            accumulators,
+        )
+        rotate_bodies(bodies, params.dt, params.local_damping, accumulators, False)
+        place_member_spheres(bodies, spheres)
+
+
+@njit
+def parallel_body_pass(bodies, spheres, pairs, wall_contacts, params, accumulators, steps):
+    for _ in range(steps):
+        move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators)
+
+
+def bench_simulation(n_parents):
+    sim, _, walls = dense_packing("clumps", lambda *a: None, n_parents, threads=2)
+    sim.sort_bodies_by_cell()
+    for name in MOVING_WITH_UPPER_BOX:
+        sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
+    sim.run(1)
+    return sim
+
+
+def stage_calls(sim, steps):
+    """Each variant: (threads, a call that runs the stage ``steps`` times)."""
+    one = sim.params._replace(chunks=1)
+    two = sim.params._replace(chunks=2)
+    n_pairs, n_walls = int(sim.counters[S.N_PAIRS]), int(sim.counters[S.N_WALL_PAIRS])
+    arrays = pair_loop_arrays(sim.bodies, sim.spheres, sim.pairs)
+    body_args = (sim.bodies, sim.spheres, sim.pairs, sim.wall_contacts)
+    wall_args = (sim.bodies, sim.spheres, sim.walls, sim.wall_contacts, n_walls)
+
+    def whole_step(params):
+        def run(k):
+            sim.params = params
+            sim.run(k)
+
+        return run
+
+    return {
+        "pairs, serial kernel": (1, lambda k: serial_pairs(arrays, one.dt, n_pairs, k)),
+        "pairs, parallel kernel, 1 chunk": (
+            1,
+            lambda k: parallel_pairs(arrays, one.dt, n_pairs, 1, k),
+        ),
+        "pairs, parallel kernel, 2 chunks": (
+            2,
+            lambda k: parallel_pairs(arrays, one.dt, n_pairs, 2, k),
+        ),
+        "walls": (1, lambda k: wall_loop(*wall_args, one, sim.accumulators, k)),
+        "body pass, serial": (1, lambda k: serial_body_pass(*body_args, one, sim.accumulators, k)),
+        "body pass, parallel": (
+            2,
+            lambda k: parallel_body_pass(*body_args, two, sim.accumulators, k),
+        ),
+        "step, 1 thread": (1, whole_step(one)),
+        "step, 2 threads": (2, whole_step(two)),
+    }
+
+
+def time_stages(sim, steps, rounds):
+    start = sim.state_arrays()
+    calls = stage_calls(sim, steps)
+    times = {name: [] for name in calls}
+    for threads, call in calls.values():  # compile or load every variant first
+        numba.set_num_threads(threads)
+        call(2)
+    for _ in range(rounds):
+        for name, (threads, call) in calls.items():
+            numba.set_num_threads(threads)
+            sim.restore_state(start)
+            t0 = time.perf_counter()
+            call(steps)
+            times[name].append((time.perf_counter() - t0) / steps * 1e6)
+    return times
+
+
+def git_commit():
+    out = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=CSV.parent
+    )
+    return out.stdout.strip()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--parents", type=int, default=700)
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=8)
+    parser.add_argument("--label", default="", help="what is compared (written to the CSV)")
+    args = parser.parse_args()
+    load = os.getloadavg()[0]
+    sim = bench_simulation(args.parents)
+    times = time_stages(sim, args.steps, args.rounds)
+    rows = []
+    for name, values in times.items():
+        row = {
+            "label": args.label,
+            "git_commit": git_commit(),
+            "parents": args.parents,
+            "spheres": int(sim.spheres.radius.shape[0]),
+            "pairs": int(sim.counters[S.N_PAIRS]),
+            "stage": name,
+            "rounds": args.rounds,
+            "median_us": round(float(np.median(values)), 1),
+            "min_us": round(float(np.min(values)), 1),
+            "max_us": round(float(np.max(values)), 1),
+            "load_before": round(load, 2),
+        }
+        rows.append(row)
+        print(f"{name:34s} {row['median_us']:7.1f} us  ({row['min_us']}-{row['max_us']})")
+    new = not CSV.exists()
+    with CSV.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        if new:
+            writer.writeheader()
+        writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
