@@ -1,7 +1,6 @@
 """The CPU tuning of the kernels: fast gathers only where LLVM prices them out, never over a
 user's own numba target, and the same bits either way."""
 
-import hashlib
 import os
 import subprocess
 import sys
