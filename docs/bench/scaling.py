@@ -164,7 +164,7 @@ def plot(rows):
     ax_s.set(xscale="log", xlabel="spheres", ylabel="speed-up, 2 threads / 1", title="threads")
     ax_s.axhline(1.7, color="0.6", lw=0.8, ls=":")
     ax_t.set_ylim(bottom=0)
-    ax_s.set_ylim(0.8, 2.1)
+    ax_s.set_ylim(0.5, 2.1)
     for ax in (ax_t, ax_m, ax_s):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
