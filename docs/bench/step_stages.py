@@ -17,7 +17,6 @@ before.
 import argparse
 import csv
 import os
-import subprocess
 import time
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from rockshear.dem.cache import prepare_kernels
 
 prepare_kernels()  # the host's tuning, before any kernel is loaded
 
-from rockshear.bench.benchmark import MOVING_WITH_UPPER_BOX, SHEAR_VELOCITY, dense_packing  # noqa: E402
+from rockshear.bench.benchmark import sheared_packing  # noqa: E402
 from rockshear.dem import state as S  # noqa: E402
 from rockshear.dem.contact import (  # noqa: E402
     _pair_force_chunks,
@@ -44,6 +43,7 @@ from rockshear.dem.integrate import (  # noqa: E402
     sum_body_forces,
     translate_bodies,
 )
+from rockshear.store.provenance import git_commit  # noqa: E402
 
 CSV = Path(__file__).resolve().parent / "step_stages.csv"
 
@@ -86,15 +86,6 @@ def serial_body_pass(bodies, spheres, pairs, wall_contacts, params, accumulators
 def parallel_body_pass(bodies, spheres, pairs, wall_contacts, params, accumulators, steps):
     for _ in range(steps):
         move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators)
-
-
-def bench_simulation(n_parents):
-    sim, _, walls = dense_packing("clumps", lambda *a: None, n_parents, threads=2)
-    sim.sort_bodies_by_cell()
-    for name in MOVING_WITH_UPPER_BOX:
-        sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
-    sim.run(1)
-    return sim
 
 
 def stage_calls(sim, steps):
@@ -151,13 +142,6 @@ def time_stages(sim, steps, rounds):
     return times
 
 
-def git_commit():
-    out = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=CSV.parent
-    )
-    return out.stdout.strip()
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--parents", type=int, default=700)
@@ -166,13 +150,13 @@ def main():
     parser.add_argument("--label", default="", help="what is compared (written to the CSV)")
     args = parser.parse_args()
     load = os.getloadavg()[0]
-    sim = bench_simulation(args.parents)
+    sim = sheared_packing("clumps", lambda *a: None, args.parents, 2, "cell")
     times = time_stages(sim, args.steps, args.rounds)
     rows = []
     for name, values in times.items():
         row = {
             "label": args.label,
-            "git_commit": git_commit(),
+            "git_commit": git_commit()[:7],
             "parents": args.parents,
             "spheres": int(sim.spheres.radius.shape[0]),
             "pairs": int(sim.counters[S.N_PAIRS]),

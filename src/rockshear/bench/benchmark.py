@@ -140,6 +140,19 @@ def deposit_and_compact(sim, box, walls, progress):
 ORDERS = ("cell", "placement")
 
 
+def sheared_packing(particles, progress, n_parents, threads, order):
+    """The cached dense packing in the given body order, its upper box moving at the bench's
+    shear velocity, stepped once so that the kernels are compiled (or loaded) before any
+    timing."""
+    sim, _, walls = dense_packing(particles, progress, n_parents, threads)
+    if order == "cell":
+        sim.sort_bodies_by_cell()
+    for name in MOVING_WITH_UPPER_BOX:
+        sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
+    sim.run(1)
+    return sim
+
+
 def run_benchmark(
     particles="clumps",
     steps=20000,
@@ -162,12 +175,7 @@ def run_benchmark(
     if order not in ORDERS:
         raise ValueError(f"--order must be one of {list(ORDERS)}, got {order!r}")
     prepare_kernels()
-    sim, box, walls = dense_packing(particles, progress, n_parents, threads)
-    if order == "cell":
-        sim.sort_bodies_by_cell()
-    for name in MOVING_WITH_UPPER_BOX:
-        sim.set_wall_velocity(walls[name], (0.0, SHEAR_VELOCITY, 0.0))
-    sim.run(1)  # compile (or load the cache) outside the timing
+    sim = sheared_packing(particles, progress, n_parents, threads, order)
     start_state = sim.state_arrays()
     rebuilds = sim.n_rebuilds
     times = []
