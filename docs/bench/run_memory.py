@@ -27,6 +27,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from rockshear.store.provenance import git_commit
+
 HERE = Path(__file__).resolve().parent
 CSV = HERE / "run_memory.csv"
 FIELDS = [
@@ -114,12 +116,6 @@ def probe(specimen, strain, work):
         text=True,
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
-
-
-def git_commit():
-    from rockshear.store.provenance import git_commit as commit
-
-    return commit()
 
 
 def main():
