@@ -8,7 +8,7 @@ a different realisation of the box, not an effect of the numerics."""
 
 import pandas as pd
 
-from .preparation import _half_width
+from .intervals import half_width
 
 MEASURES = ("peak_kpa", "max_compression_mm", "strain_at_max_compression", "final_dilation_mm")
 ENERGY_LIMIT = 0.01
@@ -39,8 +39,8 @@ def compare_settings(runs, reference):
                 row[f"{m}_reference"] = float(a.mean())
                 row[f"{m}_mean"] = float(b.mean())
                 row[f"{m}_change"] = float(b.mean() - a.mean())
-                row[f"{m}_paired_ci95"] = _half_width(b.values - a.values)
-                row[f"{m}_reference_ci95"] = _half_width(a.values)
+                row[f"{m}_paired_ci95"] = half_width(b.values - a.values)
+                row[f"{m}_reference_ci95"] = half_width(a.values)
                 if m != "strain_at_max_compression":
                     bound = row[f"{m}_reference_ci95"]
                     within &= bool(abs(row[f"{m}_change"]) <= bound) if bound == bound else False

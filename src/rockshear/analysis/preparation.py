@@ -9,8 +9,8 @@ the half-width of the 95 % confidence interval of the mean (Student's t)."""
 import numpy as np
 import pandas as pd
 import xarray as xr
-from scipy import stats
 
+from .intervals import half_width
 from .strength import dilation, peak_strength, power_law
 
 ROW_COLUMNS = (
@@ -46,16 +46,6 @@ def run_row(ds, smoothing_records, box_width):
     }
 
 
-def _half_width(values, level=0.95):
-    values = np.asarray(values, float)
-    values = values[np.isfinite(values)]
-    if values.size < 2:
-        return np.nan
-    return float(
-        stats.t.ppf(0.5 + level / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
-    )
-
-
 def preparation_table(rows, reference):
     """Cells of (method, gradation, normal_stress_kpa): mean, sd and 95 % half-width of each
     measure over the replicates, with eq. 1's peak and the laboratory's 200 kPa compression.
@@ -69,7 +59,7 @@ def preparation_table(rows, reference):
         for column in ROW_COLUMNS:
             cell[f"{column}_mean"] = float(group[column].mean())
             cell[f"{column}_sd"] = float(group[column].std(ddof=1)) if len(group) > 1 else np.nan
-            cell[f"{column}_ci95"] = _half_width(group[column])
+            cell[f"{column}_ci95"] = half_width(group[column])
         envelope = reference.envelopes.set_index("gradation")
         if cell["gradation"] in envelope.index:
             e = envelope.loc[cell["gradation"]]
