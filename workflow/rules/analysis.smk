@@ -24,6 +24,28 @@ rule strength:
         "../scripts/strength.py"
 
 
+rule replicate_scatter:
+    input:
+        CAMPAIGN_DATASET,
+    output:
+        report(
+            f"{TABLES}/replicate_scatter.csv",
+            category="Tables",
+            caption="../report/replicate_scatter.rst",
+            subcategory="Peak strength",
+        ),
+    log:
+        "logs/analysis/replicate_scatter.log",
+    benchmark:
+        "benchmarks/analysis/replicate_scatter.tsv"
+    conda:
+        "../envs/rockshear.yaml"
+    params:
+        options=analysis_params(),
+    script:
+        "../scripts/replicate_scatter.py"
+
+
 rule envelopes:
     input:
         unpack(lab_inputs),

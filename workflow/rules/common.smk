@@ -139,6 +139,7 @@ ANALYSIS_OUTPUTS = [
     f"{TABLES}/{name}.csv"
     for name in (
         "strength",
+        "replicate_scatter",
         "envelope_fits",
         "envelope_bands",
         "friction_angle_trend",
