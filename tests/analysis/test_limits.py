@@ -73,3 +73,17 @@ def test_slab_volume_of_a_sphere_is_its_caps():
     assert whole == pytest.approx(4 / 3 * np.pi * r**3)
     cap = sphere_volume_in_slab(np.array([0.0]), r, 0.5 * r, 1.0)[0]  # height r / 2
     assert cap == pytest.approx(np.pi * (0.5 * r) ** 2 * (3 * r - 0.5 * r) / 3)
+
+
+def test_the_limits_carry_their_seed_to_seed_spread(tmp_path):
+    specimens = []
+    for limit, porosities in (("loosest", (0.50, 0.52, 0.54)), ("densest", (0.40,))):
+        for seed, n in enumerate(porosities, start=1):
+            path = tmp_path / f"{limit}{seed}.nc"
+            xr.Dataset(attrs={"porosity": n}).to_netcdf(path)
+            specimens.append(({"limit": limit, "gradation": "A", "replicate": seed}, path))
+    row = limits_table(specimens, [], 0.434, 3.0).set_index("gradation").loc["A"]
+    assert row["n_max"] == pytest.approx(0.52)
+    assert row["n_max_sd"] == pytest.approx(0.02)
+    assert row["n_max_files"] == 3 and row["n_min_files"] == 1
+    assert np.isnan(row["n_min_sd"])

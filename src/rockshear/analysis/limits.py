@@ -57,9 +57,13 @@ def shear_zone_porosity(run, band_diameters=3.0, snapshot=-1):
     return 1.0 - solid / (box["length"] * (box["width"] - delta) * thickness)
 
 
+NAMES = {"loosest": "n_max", "densest": "n_min", "critical_state": "n_cs"}
+
+
 def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters):
-    """Per gradation: n_max, n_min, n_cs (means over their files), the target and its
-    relative density and state parameter.
+    """Per gradation: n_max, n_min, n_cs (means over their files, with the standard
+    deviation ``<name>_sd`` and the number of files ``<name>_files``), the target and its
+    relative density and state parameter (from the means).
 
     ``limit_specimens``: [(labels {limit, gradation, replicate}, specimen file)];
     ``critical_runs``: [(labels {gradation, replicate}, run file)]."""
@@ -71,11 +75,13 @@ def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters
         with xr.open_dataset(path) as ds:
             porosity = shear_zone_porosity(ds.load(), band_diameters)
         rows.append({**labels, "limit": "critical_state", "porosity": porosity})
-    frame = pd.DataFrame(rows)
-    table = frame.pivot_table(index="gradation", columns="limit", values="porosity", aggfunc="mean")
-    table = table.rename(
-        columns={"loosest": "n_max", "densest": "n_min", "critical_state": "n_cs"}
-    ).reset_index()
+    frame = pd.DataFrame(rows).replace({"limit": NAMES})
+    by_limit = frame.groupby(["gradation", "limit"])["porosity"]
+    table = by_limit.mean().unstack("limit")
+    spread = by_limit.std(ddof=1).unstack("limit").add_suffix("_sd")
+    files = by_limit.size().unstack("limit").add_suffix("_files")
+    table = pd.concat([table, spread, files], axis=1).reset_index()
+    table.columns.name = None
     table["n_target"] = target_porosity
     e, e_max, e_min = (void_ratio(table[c]) for c in ("n_target", "n_max", "n_min"))
     table["relative_density"] = (e_max - e) / (e_max - e_min)
