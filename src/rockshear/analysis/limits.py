@@ -79,7 +79,7 @@ def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters
     by_limit = frame.groupby(["gradation", "limit"])["porosity"]
     table = by_limit.mean().unstack("limit")
     spread = by_limit.std(ddof=1).unstack("limit").add_suffix("_sd")
-    files = by_limit.size().unstack("limit").add_suffix("_files")
+    files = by_limit.size().unstack("limit", fill_value=0).add_suffix("_files")
     table = pd.concat([table, spread, files], axis=1).reset_index()
     table.columns.name = None
     table["n_target"] = target_porosity
