@@ -9,9 +9,8 @@ import sys
 
 import xarray as xr
 
-from rockshear.analysis.aggregate import with_quality
+from rockshear.analysis.aggregate import marked_strength_table
 from rockshear.analysis.replicates import replicate_scatter
-from rockshear.analysis.strength import strength_table
 from rockshear.store.io import write_table
 
 
@@ -19,10 +18,7 @@ def main(campaign, options, output, stream=sys.stderr):
     """``campaign``: the campaign dataset's file; ``options``: the analysis slice."""
     analysis = options["analysis"]
     with xr.open_dataset(campaign) as dataset:
-        runs = strength_table(
-            dataset, analysis["smoothing_records"], analysis["residual_strain_window"]
-        )
-        runs = with_quality(runs, dataset, exclude_failed=False)
+        runs = marked_strength_table(dataset, analysis, exclude_failed=False)
     table = replicate_scatter(runs, analysis["replicate_band"])
     write_table(table, output)
     print(table.to_string(), file=stream)

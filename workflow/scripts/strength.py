@@ -7,8 +7,7 @@ import sys
 
 import xarray as xr
 
-from rockshear.analysis.aggregate import with_quality
-from rockshear.analysis.strength import strength_table
+from rockshear.analysis.aggregate import marked_strength_table
 from rockshear.store.io import write_table
 
 
@@ -16,11 +15,8 @@ def main(campaign, options, output, stream=sys.stderr):
     """``campaign``: the campaign dataset's file; ``options``: the analysis slice."""
     analysis = options["analysis"]
     with xr.open_dataset(campaign) as dataset:
-        table = strength_table(
-            dataset, analysis["smoothing_records"], analysis["residual_strain_window"]
-        )
         # failed runs are marked (quality column), and left out with analysis.exclude_failed
-        table = with_quality(table, dataset, analysis["exclude_failed"])
+        table = marked_strength_table(dataset, analysis, analysis["exclude_failed"])
     write_table(table, output)
     print(table.to_string(), file=stream)
     return table

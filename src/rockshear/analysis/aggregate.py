@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from .strength import peak_strength
+from .strength import peak_strength, strength_table
 
 # run-file name -> dataset name (the measured normal stress must not clash with the
 # normal_stress coordinate, the target)
@@ -172,6 +172,13 @@ def with_quality(table, ds, exclude_failed=False):
     if exclude_failed:
         out = out[out["quality"] == "passed"].reset_index(drop=True)
     return out
+
+
+def marked_strength_table(ds, analysis, exclude_failed):
+    """The strength table of a campaign dataset (``analysis``: the config's analysis
+    section) with each run's quality; ``exclude_failed`` drops the failed runs."""
+    table = strength_table(ds, analysis["smoothing_records"], analysis["residual_strain_window"])
+    return with_quality(table, ds, exclude_failed)
 
 
 def passed_runs(ds):
