@@ -23,6 +23,7 @@ test:
   max_shear_strain: 0.15   # 45 mm
   snapshot_strains: [0.0, 0.015, 0.02, 0.055, 0.06, 0.11]
   shear_velocity: 0.025    # m/s, from the rate study (the laboratory sheared at 2 mm/min)
+  max_inertial_number: 1.0e-3  # slower where 0.025 m/s is not quasi-static (B, C at low stress)
 calibration:
   gradation: C
   stiffnesses: [1.0e+7, 5.0e+7, 1.0e+8, 5.0e+8, 1.0e+9]

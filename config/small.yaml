@@ -17,6 +17,7 @@ test:
   max_shear_strain: 0.06
   snapshot_strains: [0.0, 0.015, 0.03]
   shear_velocity: 0.05
+  max_inertial_number: null  # a smoke test: too fast to be quasi-static, and stamped so
   output_interval_strain: 0.002
 calibration:
   gradation: A

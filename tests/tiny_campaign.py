@@ -20,6 +20,8 @@ TINY = {
         "max_shear_strain": 0.06,
         "snapshot_strains": [0.0, 0.015, 0.02, 0.06],
         "shear_velocity": 0.05,
+        # a smoke-test speed (I = 3e-3): not held to the quasi-static bound
+        "max_inertial_number": None,
         "output_interval_strain": 0.002,
     },
     "calibration": {"gradation": "T", "stiffnesses": [1.0e6]},

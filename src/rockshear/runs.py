@@ -373,8 +373,8 @@ def _shear(
     elif resume and not found:
         progress.say(f"no checkpoint at {checkpoint_path}: starting from the beginning")
     progress.say(
-        f"dt = {test.sim.dt:.3g} s, inertial number {test.inertial_number:.2g}, "
-        f"{len(specimen.mass)} clumps"
+        f"dt = {test.sim.dt:.3g} s, box velocity {test.shear_velocity:.3g} m/s, inertial "
+        f"number {test.inertial_number:.2g}, {len(specimen.mass)} clumps"
     )
     try:
         if test.state["phase"] == "consolidation":

@@ -88,7 +88,7 @@ def test_measured_throughput_is_the_median_of_earlier_runs(tmp_path):
 
 
 def test_runtime_and_memory_grow_with_the_run_and_the_attempt():
-    a, c = SimpleNamespace(gradation="A"), SimpleNamespace(gradation="C")
+    a, c = SimpleNamespace(gradation="A", sigma="50"), SimpleNamespace(gradation="C", sigma="50")
     first = resources.runtime_minutes(STUDY, "campaign", a, attempt=1, workdir="/nonexistent")
     second = resources.runtime_minutes(STUDY, "campaign", a, attempt=2, workdir="/nonexistent")
     assert second >= 2 * first - 1

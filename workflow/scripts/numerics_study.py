@@ -53,7 +53,8 @@ def run_once(outdir, specimen, gradation, seed, stress, safety, velocity):
         {
             # the factor at every stiffness (protocol/time_step.py)
             "engine": {"time_step_safety": safety, "soft_contact_time_step_safety": safety},
-            "test": {"shear_velocity": velocity},
+            # each velocity as given: the rate study measures what the cap guards against
+            "test": {"shear_velocity": velocity, "max_inertial_number": None},
         }
     )
     path = outdir / "runs" / f"{gradation}_seed{seed}_{stress:g}kPa_f{safety:g}_v{velocity:g}.nc"

@@ -16,7 +16,9 @@ A DEM job's cost is particle-steps (every step visits every clump)::
   the gradation's (truncated Gaussian or uniform) diameter distribution on [d_min, d_max].
 * ``steps``: simulated time / time step. A shear run simulates consolidation
   (CONSOLIDATION_S, at most ``test.consolidation_max_time``) then
-  ``(max_shear_strain + shear_ramp_strain) * width / shear_velocity``; a specimen simulates
+  ``(max_shear_strain + shear_ramp_strain) * width / v``, v the run's box velocity
+  (``protocol.shear_rate``: at most shear_velocity, slower where the inertial number
+  would exceed ``test.max_inertial_number``); a specimen simulates
   its preparation and settling, SPECIMEN_SIMULATED_S, at most SPECIMEN_STAGES x
   ``specimen.max_time``.
 * the time step: ``engine.dt`` if set, else the engine's automatic step, estimated as
@@ -51,6 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..protocol.shear_rate import run_shear_velocity
 from ..protocol.time_step import run_time_step_safety
 from . import stages
 
@@ -69,11 +72,12 @@ MEM_PER_PARTICLE_MB = 0.5
 MEM_SAFETY = 1.5
 
 
-def mean_cubed_diameter(gradation, specimen):
-    """E[d^3] (m^3) of the parent diameters of a gradation ({d_min, d_max})."""
+def _diameter_moment(gradation, specimen, power):
+    """E[d^power] of the parent diameters of a gradation ({d_min, d_max}) under the
+    specimen's (truncated Gaussian or uniform) distribution."""
     d_min, d_max = float(gradation["d_min"]), float(gradation["d_max"])
     if d_max <= d_min:
-        return d_min**3
+        return d_min**power
     d = np.linspace(d_min, d_max, 2001)
     if specimen.get("distribution", "gaussian") == "uniform":
         weight = np.ones_like(d)
@@ -81,7 +85,12 @@ def mean_cubed_diameter(gradation, specimen):
         mean = 0.5 * (d_min + d_max)
         std = specimen.get("diameter_std_fraction", 0.25) * (d_max - d_min)
         weight = np.exp(-0.5 * ((d - mean) / std) ** 2)
-    return float(np.sum(weight * d**3) / np.sum(weight))
+    return float(np.sum(weight * d**power) / np.sum(weight))
+
+
+def mean_cubed_diameter(gradation, specimen):
+    """E[d^3] (m^3) of the parent diameters of a gradation ({d_min, d_max})."""
+    return _diameter_moment(gradation, specimen, 3)
 
 
 def particle_count(config, gradation, dry_density=None):
@@ -114,13 +123,26 @@ def time_step(config, gradation, stiffness, safety=None):
     return safety * CLUMP_DT_FACTOR * math.sqrt(mass / series)
 
 
-def shear_steps(config, gradation, stiffness):
+def shear_velocity(config, gradation, normal_stress_kpa):
+    """The box velocity (m/s) of a run of ``gradation`` at ``normal_stress_kpa``, for the
+    nominal specimen (the box's height, the distribution's mean diameter)."""
+    specimen = config["specimen"]
+    return run_shear_velocity(
+        config["test"],
+        specimen["box"]["height"],
+        _diameter_moment(config["gradations"][gradation], specimen, 1),
+        specimen["solid_density"],
+        1e3 * float(normal_stress_kpa),
+    )
+
+
+def shear_steps(config, gradation, stiffness, normal_stress_kpa):
     """Steps of one direct shear test: consolidation, then shearing to max_shear_strain."""
     test = config["test"]
     width = config["specimen"]["box"]["width"]
     shearing = (test["max_shear_strain"] + test["shear_ramp_strain"]) * width
     simulated = min(CONSOLIDATION_S, test["consolidation_max_time"])
-    simulated += shearing / test["shear_velocity"]
+    simulated += shearing / shear_velocity(config, gradation, normal_stress_kpa)
     return simulated / time_step(config, gradation, stiffness)
 
 
@@ -165,7 +187,11 @@ def job_size(config, kind, wildcards):
         stiffness = float(wildcards.stiffness)
     else:
         stiffness = float(config["contact"]["stiffness"])
-    return count, shear_steps(config, gradation, stiffness)
+    if kind == "density_run":
+        sigma = config["preparation_calibration"]["normal_stress_kpa"]
+    else:
+        sigma = wildcards.sigma
+    return count, shear_steps(config, gradation, stiffness, sigma)
 
 
 def _benchmark_seconds(path):

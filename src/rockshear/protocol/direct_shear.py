@@ -19,8 +19,9 @@ with K_plate the summed stiffness of the plate's contacts, dt_servo the servo in
 alpha = ``servo_gain`` (the fraction of the error corrected per interval if the specimen were
 rigid), clipped at ``servo_max_velocity``. The integral term acts during shearing only (a
 proportional servo lags behind a dilating specimen). Inertial number
-I = (v / h) d_mean sqrt(rho_s / sigma_n); above 1e-3 the run warns that it is not
-quasi-static.
+I = (v / h) d_mean sqrt(rho_s / sigma_n): the box shears at ``shear_velocity``, or slower
+where I would exceed ``max_inertial_number`` (protocol/shear_rate.py); above 1e-3 the run
+warns that it is not quasi-static.
 """
 
 import hashlib
@@ -38,6 +39,7 @@ from ..dem.scene import Scene
 from ..dem.vector import matrix_from_quaternion
 from . import measurements as M
 from .shear_box import MOVING_WITH_UPPER_BOX, UPPER_BOX, ShearBox
+from .shear_rate import inertial_number, run_shear_velocity
 from .templates import templates_from_mapping
 from .time_step import run_time_step_safety
 
@@ -159,8 +161,13 @@ class DirectShearTest:
         self.overconsolidation_ratio = history / self.normal_stress
         d_mean = float(np.mean(specimen.parent_diameter))
         rho_s = float(config["specimen"]["solid_density"])
-        self.inertial_number = (
-            self.test["shear_velocity"] / height * d_mean * math.sqrt(rho_s / self.normal_stress)
+        # the box velocity: test.shear_velocity, or slower where that would not be
+        # quasi-static (protocol/shear_rate.py)
+        self.shear_velocity = run_shear_velocity(
+            self.test, height, d_mean, rho_s, self.normal_stress
+        )
+        self.inertial_number = inertial_number(
+            self.shear_velocity, height, d_mean, rho_s, self.normal_stress
         )
         self.state = {
             "phase": "consolidation",
@@ -310,7 +317,7 @@ class DirectShearTest:
     def _drive_upper_box(self):
         """The upper box's velocity: ramped up linearly over the first ``shear_ramp_strain``
         of travel (a box started at full speed knocks the specimen: a spurious early peak)."""
-        v = self.test["shear_velocity"]
+        v = self.shear_velocity
         ramp_time = 2.0 * self.test["shear_ramp_strain"] * self.box.width / v
         elapsed = self.sim.time - self.state["shear_start_time"]
         velocity = v * min(1.0, (elapsed + self.sim.dt) / ramp_time) if ramp_time > 0 else v

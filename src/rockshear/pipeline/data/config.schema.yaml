@@ -158,7 +158,8 @@ properties:
         type: array
         items: {type: number, minimum: 0}
         default: [0.0, 0.015, 0.02, 0.055, 0.06, 0.11]
-      shear_velocity: {type: number, exclusiveMinimum: 0, default: 0.025, description: "m/s (chosen by the rate study: halving it changes the peak by 2.5 %)"}
+      shear_velocity: {type: number, exclusiveMinimum: 0, default: 0.025, description: "the fastest box velocity, m/s (the rate study, docs/numerics.md)"}
+      max_inertial_number: {type: ["number", "null"], exclusiveMinimum: 0, default: 1.0e-3, description: "a run whose inertial number at shear_velocity would exceed this shears at the velocity that gives this (quasi-static shearing; protocol/shear_rate.py); null: every run at shear_velocity"}
       shear_ramp_strain: {type: number, minimum: 0, default: 0.002, description: "the box speeds up linearly over this much shear strain"}
       output_interval_strain: {type: number, exclusiveMinimum: 0, default: 0.001}
       layer_count: {type: integer, minimum: 1, default: 6}
