@@ -79,3 +79,15 @@ def test_a_capped_run_shears_at_the_capped_velocity_and_passes_the_gate(
     slope = np.polyfit(t[late], travel[late], 1)[0]
     assert slope == pytest.approx(v, rel=1e-6)
     assert "inertial number" not in ds.attrs["quality"]
+
+
+def test_a_cap_that_does_not_bind_changes_no_bit(tiny_specimen_file, tmp_path):
+    # I = 3.0e-3 in the miniature box: a cap of 1e-2 leaves the run as without one
+    runs = {}
+    for name, cap in (("none", None), ("loose", 1e-2)):
+        config = tiny_config(max_shear_strain=0.006, snapshot_strains=[], max_inertial_number=cap)
+        run_direct_shear(config, tiny_specimen_file, NORMAL_STRESS_KPA, 1.0e6, tmp_path / name)
+        runs[name] = xr.open_dataset(tmp_path / name)
+    assert runs["loose"].attrs["shear_velocity"] == 0.05
+    for name in ("shear_stress", "normal_stress", "vertical_displacement"):
+        np.testing.assert_array_equal(runs["none"][name].values, runs["loose"][name].values)
