@@ -87,3 +87,38 @@ def test_the_limits_carry_their_seed_to_seed_spread(tmp_path):
     assert row["n_max_sd"] == pytest.approx(0.02)
     assert row["n_max_files"] == 3 and row["n_min_files"] == 1
     assert np.isnan(row["n_min_sd"])
+
+
+def two_snapshot_run(z_start, z_end, d):
+    """Bodies at heights ``z_start`` in the first snapshot and ``z_end`` in the last."""
+    first = run_with_bodies(z_start, d, 0.0)
+    position = np.concatenate(
+        [first["body_position"].values, run_with_bodies(z_end, d, 0.0)["body_position"].values]
+    )
+    return first.assign(
+        body_position=(("snapshot", "body", "xyz"), position),
+        body_quaternion=(
+            ("snapshot", "body", "quaternion"),
+            np.repeat(first["body_quaternion"].values, 2, axis=0),
+        ),
+        snapshot_time=(("snapshot",), [0.0, 1.0]),
+    )
+
+
+def test_the_shear_zone_state_compares_the_band_at_the_start_with_it_at_the_end(tmp_path):
+    d = 0.03
+    # 40 bodies in the band at the start; 10 of them leave it by the end (the band dilates)
+    start = np.full(40, 0.1)
+    end = np.concatenate([np.full(30, 0.1), np.full(10, 0.1 + 3.0 * d)])
+    path = tmp_path / "run.nc"
+    two_snapshot_run(start, end, d).to_netcdf(path)
+    runs = [({"gradation": "C", "replicate": 1}, path)]
+    row = limits_table([], runs, 0.434, 3.0).set_index("gradation").loc["C"]
+    band = 0.3 * 0.3 * 3 * d
+    n0 = 1.0 - 40 * np.pi / 6 * d**3 / band
+    n_cs = 1.0 - 30 * np.pi / 6 * d**3 / band
+    assert row["n_shear_zone_start"] == pytest.approx(n0, rel=1e-12)
+    assert row["n_cs"] == pytest.approx(n_cs, rel=1e-12)
+    assert row["state_parameter_shear_zone"] == pytest.approx(void_ratio(n0) - void_ratio(n_cs))
+    assert row["state_parameter_shear_zone"] < 0  # denser than critical: dilates
+    assert row["state_parameter"] == pytest.approx(void_ratio(0.434) - void_ratio(n_cs))

@@ -7,6 +7,11 @@ e = n / (1 - n):
 
     relative density  D_r = (e_max - e) / (e_max - e_min)
     state parameter   psi = e - e_cs      (Been & Jefferies: > 0 contracts, < 0 dilates)
+
+e is the specimen's mean porosity, but n_cs is measured in a band about the shear plane,
+away from the top plate and the bottom, where the walls leave the packing looser. The same
+band at the start of shearing (n_shear_zone_start) gives the shear zone's own state
+parameter, band against band.
 """
 
 import numpy as np
@@ -57,13 +62,20 @@ def shear_zone_porosity(run, band_diameters=3.0, snapshot=-1):
     return 1.0 - solid / (box["length"] * (box["width"] - delta) * thickness)
 
 
-NAMES = {"loosest": "n_max", "densest": "n_min", "critical_state": "n_cs"}
+NAMES = {
+    "loosest": "n_max",
+    "densest": "n_min",
+    "critical_state": "n_cs",
+    "shear_zone_start": "n_shear_zone_start",
+}
 
 
 def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters):
-    """Per gradation: n_max, n_min, n_cs (means over their files, with the standard
-    deviation ``<name>_sd`` and the number of files ``<name>_files``), the target and its
-    relative density and state parameter (from the means).
+    """Per gradation: n_max, n_min, n_cs and n_shear_zone_start (the band of n_cs at the
+    start of shearing) as means over their files, with the standard deviation
+    ``<name>_sd`` and the number of files ``<name>_files``; the target and its relative
+    density and state parameter (from the means), and the shear zone's own state
+    parameter e(n_shear_zone_start) - e(n_cs).
 
     ``limit_specimens``: [(labels {limit, gradation, replicate}, specimen file)];
     ``critical_runs``: [(labels {gradation, replicate}, run file)]."""
@@ -73,8 +85,10 @@ def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters
             rows.append({**labels, "porosity": float(ds.attrs["porosity"])})
     for labels, path in critical_runs:
         with xr.open_dataset(path) as ds:
-            porosity = shear_zone_porosity(ds.load(), band_diameters)
-        rows.append({**labels, "limit": "critical_state", "porosity": porosity})
+            run = ds.load()
+        for limit, snapshot in (("critical_state", -1), ("shear_zone_start", 0)):
+            porosity = shear_zone_porosity(run, band_diameters, snapshot)
+            rows.append({**labels, "limit": limit, "porosity": porosity})
     frame = pd.DataFrame(rows).replace({"limit": NAMES})
     by_limit = frame.groupby(["gradation", "limit"])["porosity"]
     table = by_limit.mean().unstack("limit")
@@ -83,8 +97,15 @@ def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters
     table = pd.concat([table, spread, files], axis=1).reset_index()
     table.columns.name = None
     table["n_target"] = target_porosity
-    e, e_max, e_min = (void_ratio(table[c]) for c in ("n_target", "n_max", "n_min"))
-    table["relative_density"] = (e_max - e) / (e_max - e_min)
+    e = void_ratio(table["n_target"])
+    if {"n_max", "n_min"} <= set(table):
+        e_max, e_min = void_ratio(table["n_max"]), void_ratio(table["n_min"])
+        table["relative_density"] = (e_max - e) / (e_max - e_min)
     if "n_cs" in table:
         table["state_parameter"] = e - void_ratio(table["n_cs"])
+        # the same band at the start of shearing: the walls leave a looser rim, so the
+        # shear zone starts denser than the specimen's mean porosity
+        table["state_parameter_shear_zone"] = void_ratio(table["n_shear_zone_start"]) - (
+            void_ratio(table["n_cs"])
+        )
     return table
