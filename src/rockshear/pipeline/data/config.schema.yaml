@@ -280,9 +280,11 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         minItems: 2
-        default: [1500.0, 1450.0, 1400.0, 1350.0]
+        # down to 1200 kg/m3 (porosity 0.547, near C's n_max): at 1350 and above nothing
+        # compresses (docs/preparation.md)
+        default: [1500.0, 1450.0, 1400.0, 1350.0, 1300.0, 1250.0, 1200.0]
       method: {enum: [radius_expansion, friction_reduction, deposit], default: friction_reduction}
-      replicates: {type: integer, minimum: 1, default: 2}
+      replicates: {type: integer, minimum: 1, default: 3}
   material_limits:
     description: >
       the porosity limits of the clump set (`snakemake material_limits`, not part of the
