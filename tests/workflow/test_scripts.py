@@ -86,3 +86,29 @@ def test_the_strength_script_runs_outside_snakemake(tmp_path):
     options["analysis"]["exclude_failed"] = True
     kept = strength.main(path, options, tmp_path / "kept.csv", stream=io.StringIO())
     assert list(kept["normal_stress_kpa"]) == [50.0, 100.0]
+
+
+def test_a_calibrated_specimen_takes_the_density_and_the_method_it_was_calibrated_with(
+    tmp_path, monkeypatch
+):
+    """specimen.dry_density: calibrated reads both from the calibration's choice: a density
+    found with friction reduction does not hold for frictionless radius expansion."""
+    import yaml
+
+    from rockshear.pipeline import stages
+    from rockshear.pipeline.config import validate
+
+    script = load_script("specimen")
+    made = {}
+    monkeypatch.setattr(
+        script, "make_specimen", lambda config, *args, **kwargs: made.update(config=config)
+    )
+    config = validate({"specimen": {"dry_density": "calibrated", "method": "radius_expansion"}})
+    choice = tmp_path / "preparation.yaml"
+    choice.write_text(
+        yaml.safe_dump({"calibrated": True, "dry_density": 1200.0, "method": "friction_reduction"})
+    )
+    script.main(stages.specimen_slice(config, "C"), "C", 1, tmp_path / "s.nc", None, str(choice))
+    assert made["config"]["specimen"]["dry_density"] == 1200.0
+    assert made["config"]["specimen"]["method"] == "friction_reduction"
+    assert "calibrated" in made["config"]["specimen"]["density_source"]

@@ -27,7 +27,12 @@ def main(runs, study_reference, sweep, options, table_path, selected_path, strea
     analysis = options["analysis"]
     rows = gather_rows(runs, analysis["smoothing_records"], options["box_width"])
     table, choice = select_density(rows, float(lab.loc[at, "max_compression_mm"]))
-    choice.update(gradation=sweep["gradation"], normal_stress_kpa=float(sweep["normal_stress_kpa"]))
+    choice.update(
+        gradation=sweep["gradation"],
+        normal_stress_kpa=float(sweep["normal_stress_kpa"]),
+        # the density was found with this method: the calibrated specimens are made with it
+        method=sweep["method"],
+    )
     choice["laboratory"] = reference.source
     write_table(table, table_path)
     write_text_atomically(yaml.safe_dump(choice, sort_keys=False), selected_path)

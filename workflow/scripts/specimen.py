@@ -14,8 +14,9 @@ from rockshear.runs import make_specimen
 
 def main(part, gradation, seed, output, stream=None, calibrated_density=None, threads=1):
     """``part``: the specimen slice (stages.specimen_slice); with ``specimen.dry_density:
-    calibrated`` the density is read from ``calibrated_density`` (the preparation
-    calibration's choice); ``threads`` the job's cores."""
+    calibrated`` the density and the preparation method are read from
+    ``calibrated_density`` (the preparation calibration's choice: a density found with one
+    method holds for that method); ``threads`` the job's cores."""
     config = validate(
         config_from_specimen_slice(part),
         check_consistency=False,  # a slice: the whole config was checked when the workflow loaded
@@ -29,6 +30,7 @@ def main(part, gradation, seed, output, stream=None, calibrated_density=None, th
                 f"specimen.dry_density: calibrated: {calibrated_density}: {choice['reason']}"
             )
         config["specimen"]["dry_density"] = float(choice["dry_density"])
+        config["specimen"]["method"] = choice.get("method", config["specimen"]["method"])
         config["specimen"]["density_source"] = f"calibrated ({calibrated_density})"
     return make_specimen(config, gradation, int(seed), output, stream, overwrite=True)
 

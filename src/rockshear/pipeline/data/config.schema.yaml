@@ -40,8 +40,9 @@ properties:
         description: >
           kg/m3 (the study's 1500), or "calibrated": the density that the preparation
           calibration (`snakemake calibrate_preparation`) chose against the laboratory's
-          compression, read from results/calibration/preparation.yaml and recorded in every
-          specimen as a calibrated departure from the study
+          compression, read from results/calibration/preparation.yaml with the method it was
+          found with (preparation_calibration.method, which then replaces specimen.method),
+          and recorded in every specimen as a calibrated departure from the study
         oneOf:
           - {type: number, exclusiveMinimum: 0}
           - {const: calibrated}
