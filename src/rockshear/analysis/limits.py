@@ -102,10 +102,9 @@ def limits_table(limit_specimens, critical_runs, target_porosity, band_diameters
         e_max, e_min = void_ratio(table["n_max"]), void_ratio(table["n_min"])
         table["relative_density"] = (e_max - e) / (e_max - e_min)
     if "n_cs" in table:
-        table["state_parameter"] = e - void_ratio(table["n_cs"])
+        e_cs = void_ratio(table["n_cs"])
+        table["state_parameter"] = e - e_cs
         # the same band at the start of shearing: the walls leave a looser rim, so the
         # shear zone starts denser than the specimen's mean porosity
-        table["state_parameter_shear_zone"] = void_ratio(table["n_shear_zone_start"]) - (
-            void_ratio(table["n_cs"])
-        )
+        table["state_parameter_shear_zone"] = void_ratio(table["n_shear_zone_start"]) - e_cs
     return table
