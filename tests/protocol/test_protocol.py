@@ -9,6 +9,8 @@ import json
 import subprocess
 import sys
 
+import llvmlite.binding as llvm
+import numba
 import numpy as np
 import pytest
 import xarray as xr
@@ -97,6 +99,8 @@ def test_run_file_has_cf_units_long_names_and_provenance(tiny_run_file):
     assert ds["shear_stress"].attrs["units"] == "Pa"
     for key in ("git_commit", "rockshear_version", "engine_version", "config", "inertial_number"):
         assert key in ds.attrs
+    assert ds.attrs["host_cpu"] == llvm.get_host_cpu_name()  # where the bits were made
+    assert ds.attrs["numba_version"] == numba.__version__
     assert set(json.loads(ds.attrs["config"])["box"]) >= {"length", "width", "height"}
     assert ds["shear_strain"].values[-1] == pytest.approx(0.06, abs=0.002)
 

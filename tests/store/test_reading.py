@@ -90,6 +90,8 @@ def test_gathered_dataset_carries_conventions_title_and_provenance(tiny_run_file
         assert ds.attrs["Conventions"] == "CF-1.8"
         assert ds.attrs["git_commit"] == run_attrs["git_commit"]
         assert ds.attrs["engine_version"] == run_attrs["engine_version"]
+        assert ds.attrs["host_cpu"] == run_attrs["host_cpu"]
+        assert ds.attrs["numpy_version"] == run_attrs["numpy_version"]
         assert json.loads(ds.attrs["config"]) == json.loads(run_attrs["config"])
         assert ds["normal_stress"].attrs == {"units": "kPa", "long_name": "target normal stress"}
     assert "campaign" in campaign.attrs["title"] and "calibration" in calibration.attrs["title"]

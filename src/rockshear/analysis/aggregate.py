@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
+from ..store.provenance import HOST_KEYS
 from .strength import peak_strength, strength_table
 
 # run-file name -> dataset name (the measured normal stress must not clash with the
@@ -140,7 +141,7 @@ def dataset_attributes(run_attrs, dims):
         "title": f"rockshear {kind}: direct shear tests on a common shear-strain grid",
         "history": f"gathered from {len(run_attrs)} run files by rockshear {__version__}",
     }
-    for key in ("rockshear_version", "git_commit", "engine_version"):
+    for key in ("rockshear_version", "git_commit", "engine_version", *HOST_KEYS):
         attrs[key] = _distinct(a.get(key, "unknown") for a in run_attrs)
     configs = sorted({a.get("config", "{}") for a in run_attrs})
     attrs["config"] = (

@@ -2,8 +2,10 @@
 
 import ast
 import hashlib
+import os
 import subprocess
 from functools import lru_cache
+from importlib import metadata
 from pathlib import Path
 
 from .. import __version__
@@ -122,9 +124,37 @@ def _installed_versions():
     return engine_version(PACKAGE_DIR), analysis_version(PACKAGE_DIR)
 
 
+# the packages whose arithmetic a realisation's bits rest on
+NUMERIC_PACKAGES = ("numpy", "numba", "llvmlite")
+HOST_KEYS = (
+    "host_cpu",
+    "numba_cpu_name",
+    "numba_cpu_features",
+    *(f"{name}_version" for name in NUMERIC_PACKAGES),
+)
+
+
+def host_provenance():
+    """The CPU the engine ran on and what numba compiled for, with the numeric packages'
+    versions: the specimens are chaotic, and the same config and code have given another
+    realisation on another CPU (docs/campaign.md), so a file says where it was made.
+    ``numba_cpu_name`` and ``numba_cpu_features`` are "host" unless set (by the user, or by
+    rockshear.dem.target on the hosts it tunes for)."""
+    import llvmlite.binding as llvm  # loaded already wherever the engine writes a file
+
+    return {
+        "host_cpu": llvm.get_host_cpu_name(),
+        "numba_cpu_name": os.environ.get("NUMBA_CPU_NAME", "host"),
+        "numba_cpu_features": os.environ.get("NUMBA_CPU_FEATURES", "host"),
+        **{f"{name}_version": metadata.version(name) for name in NUMERIC_PACKAGES},
+    }
+
+
 def provenance():
+    """What a specimen or run file records of its making: versions, commit, host."""
     return {
         "rockshear_version": __version__,
         "git_commit": git_commit(),
         "engine_version": engine_version(),
+        **host_provenance(),
     }
