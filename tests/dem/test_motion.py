@@ -426,7 +426,8 @@ def test_rotation_loop_is_compiled_to_vector_arithmetic():
         b.mass.shape[0],
     )
     assembly = loop.inspect_asm(loop.signatures[0])
-    assert re.search(r"vmulpd\s+[^\n]*ymm", assembly), "the rotation loop is not vectorised"
+    # 4 lanes in ymm with AVX2, 8 in zmm where LLVM takes AVX-512 (Zen 4 and 5)
+    assert re.search(r"vmulpd\s+[^\n]*[yz]mm", assembly), "the rotation loop is not vectorised"
 
 
 def test_scale_bodies_scales_mass_as_f_cubed_inertia_as_f_to_the_fifth_and_keeps_spin():

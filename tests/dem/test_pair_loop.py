@@ -202,4 +202,5 @@ def test_pair_loop_is_compiled_to_vector_gathers():
         int(sim.counters[S.N_PAIRS]),
     )
     assembly = loop.inspect_asm(loop.signatures[0])
-    assert re.search(r"vgather\w+\s+[^\n]*ymm", assembly), "the pair loop is not vectorised"
+    # 4 lanes in ymm with AVX2, 8 in zmm where LLVM takes AVX-512 (Zen 4 and 5)
+    assert re.search(r"vgather\w+\s+[^\n]*[yz]mm", assembly), "the pair loop is not vectorised"

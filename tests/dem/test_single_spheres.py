@@ -181,4 +181,5 @@ def test_single_sphere_body_pass_is_compiled_to_vector_arithmetic():
         sim.bodies.mass.shape[0],
     )
     assembly = loop.inspect_asm(loop.signatures[0])
-    assert re.search(r"vmulpd\s+[^\n]*ymm", assembly), "the body pass is not vectorised"
+    # 4 lanes in ymm with AVX2, 8 in zmm where LLVM takes AVX-512 (Zen 4 and 5)
+    assert re.search(r"vmulpd\s+[^\n]*[yz]mm", assembly), "the body pass is not vectorised"
