@@ -27,8 +27,10 @@ test:
 calibration:
   gradation: C
   stiffnesses: [1.0e+7, 5.0e+7, 1.0e+8, 5.0e+8, 1.0e+9]
-  replicates: 2            # seeds per stiffness; those at 1e8 are the campaign's own runs
+  replicates: 4            # seeds per stiffness; those at 1e8 are the campaign's own runs
 campaign:
   gradations: [A, B, C]
   stiffness: 1.0e+8        # or "calibrated"
-  replicates: {A: 2, B: 3, C: 4}  # seeds per gradation (docs/preparation.md)
+  replicates: {A: 8, B: 15, C: 16}  # seeds per gradation: a ±10 % band of the mean peak (docs/campaign.md)
+analysis:
+  exclude_failed: true     # runs failing a quality gate (clumps wedged under the box edge) out of the means
