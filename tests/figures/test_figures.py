@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 from rockshear.analysis import strength as analysis
-from rockshear.analysis.aggregate import with_quality
+from rockshear.analysis.aggregate import passed_runs, with_quality
 from rockshear.analysis.lab import read_study_reference
 from rockshear.figures import curves
 from synthetic import STRAIN, STUDY, softening_curve
@@ -169,6 +169,24 @@ def test_a_failed_run_is_drawn_dashed_and_the_figure_says_so(campaign):
             assert "failed" not in plain.get_supxlabel()
     titles = [ax.get_title() for ax in curves.fig12_dem_vs_lab(marked, reference).axes]
     assert "B, 100 kPa, 1 of 2 failed" in titles
+
+
+def test_left_out_runs_leave_the_mean_curve_to_the_passed_ones(campaign):
+    # replicate 2 of (B, 100 kPa) peaks 2 % above replicate 1 and fails: left out, the
+    # drawn curve is replicate 1's alone, solid, and the legend and the note count it out
+    marked = passed_runs(_with_one_failed_run(campaign))
+    figure = curves.fig03_stress_strain(marked)
+    b = figure.axes[1]
+    curve = next(line for line in _dem_curves(b) if line.get_label().startswith("100 kPa"))
+    alone = campaign["shear_stress"].sel(gradation="B", normal_stress=100.0, replicate=1)
+    np.testing.assert_allclose(curve.get_ydata(), alone.values / 1e3)
+    assert curve.get_linestyle() != "--"
+    assert curve.get_label() == "100 kPa, 1 of 2 left out"
+    assert "1 of 12 runs failed one and are left out" in figure.get_supxlabel()
+    titles = [
+        ax.get_title() for ax in curves.fig12_dem_vs_lab(marked, read_study_reference(STUDY)).axes
+    ]
+    assert "B, 100 kPa, 1 of 2 left out" in titles
 
 
 def test_failed_runs_are_open_markers_in_the_strength_figures(campaign):

@@ -187,6 +187,8 @@ SNAPSHOT_RUN = snapshot_run()
 # analysis slice: lab curves are smoothed), the calibration gradation, the snapshot strains
 LAB_FIGURES = ("fig04", "fig05", "fig06", "fig11", "fig12")
 SNAPSHOT_STRAINS = {"fig14": "displacement_strains", "fig15": "force_chain_strains"}
+# the figures of mean curves over replicates: they honour analysis.exclude_failed
+MEAN_CURVE_FIGURES = ("fig03", "fig06", "fig10", "fig11", "fig12")
 
 
 def figure_params(name):
@@ -202,6 +204,8 @@ def figure_params(name):
         params["calibration_gradation"] = config["calibration"]["gradation"]
     if name in SNAPSHOT_STRAINS:
         params["strains"] = config["figures"][SNAPSHOT_STRAINS[name]]
+    if name in MEAN_CURVE_FIGURES:
+        params["exclude_failed"] = config["analysis"]["exclude_failed"]
     return params
 
 

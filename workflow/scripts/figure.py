@@ -4,7 +4,7 @@ Each figure function takes datasets or tables and returns a matplotlib Figure; t
 only opens the inputs, calls it and writes both files atomically.
 
 Outside Snakemake: ``main(name, inputs, png, pdf, dpi, lab, calibration_gradation,
-strains)``, with ``inputs`` {key: file} under the keys of the figure's rule.
+strains, exclude_failed)``, with ``inputs`` {key: file} under the keys of the figure's rule.
 """
 
 import sys
@@ -16,18 +16,21 @@ matplotlib.use("Agg")
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from rockshear.analysis.aggregate import passed_runs  # noqa: E402
 from rockshear.analysis.lab import reference_for  # noqa: E402
 from rockshear.figures import curves, notes, particles  # noqa: E402
 from rockshear.store.io import save_figure  # noqa: E402
 
 
-def draw(name, inputs, lab=None, calibration_gradation=None, strains=None):
+def draw(name, inputs, lab=None, calibration_gradation=None, strains=None, exclude_failed=False):
     """The Figure ``name`` (fig03 ... fig15) from ``inputs`` {key: file}; ``lab``: the
     analysis slice (figures compared with the laboratory), ``calibration_gradation`` (fig11),
-    ``strains``: the snapshot strains (fig14, fig15)."""
+    ``strains``: the snapshot strains (fig14, fig15); ``exclude_failed``: the curves are means
+    of the runs that passed every quality gate (config ``analysis.exclude_failed``)."""
 
     def dataset(key):
-        return xr.load_dataset(inputs[key])
+        ds = xr.load_dataset(inputs[key])
+        return passed_runs(ds) if exclude_failed and key in ("campaign", "calibration") else ds
 
     def table(key):
         return pd.read_csv(inputs[key])
@@ -59,7 +62,7 @@ def draw(name, inputs, lab=None, calibration_gradation=None, strains=None):
     }
     figure = figures[name]()
     # the largest inertial number of the results shown (NaN for none) marks a smoke test
-    shown = [dataset(k) for k in ("campaign", "calibration", "run") if k in inputs]
+    shown = [xr.load_dataset(inputs[k]) for k in ("campaign", "calibration", "run") if k in inputs]
     smoke_test = notes.mark_smoke_test(figure, notes.largest_inertial_number(*shown))
     return figure, smoke_test
 
@@ -73,9 +76,10 @@ def main(
     lab=None,
     calibration_gradation=None,
     strains=None,
+    exclude_failed=False,
     stream=sys.stderr,
 ):
-    figure, smoke_test = draw(name, inputs, lab, calibration_gradation, strains)
+    figure, smoke_test = draw(name, inputs, lab, calibration_gradation, strains, exclude_failed)
     if smoke_test:
         print(f"{name}: marked as a smoke test (inertial number above the limit)", file=stream)
     save_figure(figure, png, dpi=dpi)
@@ -96,4 +100,5 @@ if "snakemake" in globals():
         sm.params.get("lab"),
         sm.params.get("calibration_gradation"),
         sm.params.get("strains"),
+        sm.params.get("exclude_failed", False),
     )

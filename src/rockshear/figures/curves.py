@@ -4,8 +4,10 @@ Colours from cividis (its lightness rises monotonically), line styles and marker
 series apart, so the figures survive grayscale print. Plain dashes are kept for the runs
 that failed a quality gate (the dataset's per-run ``quality`` starts with "failed"): such a
 curve is drawn dashed, its legend entry says "failed" and the figure carries the note
-"dashed: failed a quality gate". Each function returns a Figure; the rule scripts write the
-files.
+"dashed: failed a quality gate". A dataset whose failed runs were left out
+(``analysis.aggregate.passed_runs``, config ``analysis.exclude_failed``) is drawn as the mean
+of the runs that passed, solid, with the count left out in the legend and the note. Each
+function returns a Figure; the rule scripts write the files.
 """
 
 import textwrap
@@ -20,6 +22,7 @@ from ..analysis.strength import apparent_friction_angle, power_law, smoothed
 STYLES = ["-", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1))]
 FAILED_STYLE = "--"
 FAILED_NOTE = "dashed: failed a quality gate"
+LEFT_OUT_NOTE = "means of the runs that passed every quality gate"
 MARKERS = ["o", "s", "^", "D", "v", "P"]
 
 
@@ -53,20 +56,30 @@ def failed_runs(ds, **where):
     return sum(v.startswith("failed") for v in runs), len(runs)
 
 
-def _style(k, failed):
-    """Series k's line style, or plain dashes when a run behind it failed."""
-    return FAILED_STYLE if failed else STYLES[k % len(STYLES)]
+def left_out(ds):
+    """Whether ``ds``'s failed runs were left out (``passed_runs`` records how many)."""
+    return "excluded_runs" in ds.attrs
 
 
-def _failed_label(label, failed, runs):
+def _style(k, failed, excluded=False):
+    """Series k's line style, or plain dashes when a run behind it failed (and is drawn)."""
+    return FAILED_STYLE if failed and not excluded else STYLES[k % len(STYLES)]
+
+
+def _failed_label(label, failed, runs, excluded=False):
     if not failed:
         return label
+    if excluded:
+        return f"{label}, {failed} of {runs} left out"
     return f"{label}, failed" if failed == runs else f"{label}, {failed} of {runs} failed"
 
 
-def _note_failed(fig, failed, runs):
-    """The figure-wide note under the panels when any drawn run failed a quality gate."""
-    if failed:
+def _note_failed(fig, failed, runs, excluded=False):
+    """The figure-wide note under the panels when any run failed a quality gate."""
+    if failed and excluded:
+        note = f"{LEFT_OUT_NOTE} ({failed} of {runs} runs failed one and are left out)"
+        fig.supxlabel(note, fontsize=7, color="0.2")
+    elif failed:
         fig.supxlabel(f"{FAILED_NOTE} ({failed} of {runs} runs)", fontsize=7, color="0.2")
 
 
@@ -98,6 +111,7 @@ def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
     fig, axes = _panels(len(gradations))
     stresses = ds["normal_stress"].values
     all_failed = all_runs = 0
+    excluded = left_out(ds)
     for ax, g in zip(axes, gradations, strict=True):
         panel_failed = 0
         for k, sn in enumerate(stresses):
@@ -107,8 +121,8 @@ def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
                 100 * curve["shear_strain"],
                 curve * scale,
                 color=colour(k, len(stresses)),
-                linestyle=_style(k, failed),
-                label=_failed_label(f"{sn:g} kPa", failed, runs),
+                linestyle=_style(k, failed, excluded),
+                label=_failed_label(f"{sn:g} kPa", failed, runs, excluded),
             )
             panel_failed += failed
             all_failed, all_runs = all_failed + failed, all_runs + runs
@@ -119,7 +133,7 @@ def _curves_by_stress(ds, name, scale, ylabel, smoothing=1):
             ax.legend(title="normal stress", fontsize="small")
     axes[0].set_ylabel(ylabel)
     axes[-1].legend(title="normal stress", fontsize="small")
-    _note_failed(fig, all_failed, all_runs)
+    _note_failed(fig, all_failed, all_runs, excluded)
     return fig, axes
 
 
@@ -301,6 +315,7 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
     fig, axes = _panels(len(stresses), sharey=False, rows=1 if len(stresses) < 4 else 2)
     stiffness = calibration["stiffness"].values
     all_failed = all_runs = 0
+    excluded = left_out(calibration)
     for ax, sn in zip(axes, stresses, strict=True):
         for k, kn in enumerate(stiffness):
             curve = _mean_curve(calibration, "shear_stress", stiffness=kn, normal_stress=sn)
@@ -310,8 +325,8 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
                 100 * curve["shear_strain"],
                 curve / 1e3,
                 color=colour(k, len(stiffness)),
-                linestyle=_style(k, failed),
-                label=_failed_label(f"k = {kn:.0e} N/m", failed, runs),
+                linestyle=_style(k, failed, excluded),
+                label=_failed_label(f"k = {kn:.0e} N/m", failed, runs, excluded),
             )
         _lab_line(ax, reference, gradation, sn, calibration["shear_strain"])
         ax.set_title(f"gradation {gradation}, {sn:g} kPa")
@@ -319,7 +334,7 @@ def fig11_stiffness_sweep(calibration, reference, gradation):
         ax.set_ylabel("shear stress (kPa)")
         ax.grid(alpha=0.3)
     axes[-1].legend(fontsize="x-small")
-    _note_failed(fig, all_failed, all_runs)
+    _note_failed(fig, all_failed, all_runs, excluded)
     return fig
 
 
@@ -340,7 +355,7 @@ def fig12_dem_vs_lab(campaign, reference):
             failed, runs = failed_runs(campaign, gradation=g, normal_stress=sn)
             # the laboratory is dashed here: a failed run is named in the panel's title
             title = f"{g}, {sn:g} kPa"
-            ax.set_title(_failed_label(title, failed, runs), fontsize="medium")
+            ax.set_title(_failed_label(title, failed, runs, left_out(campaign)), fontsize="medium")
             ax.set_xlabel("shear strain (%)")
             ax.set_ylabel("shear stress (kPa)")
             ax.grid(alpha=0.3)
