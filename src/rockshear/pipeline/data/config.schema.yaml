@@ -203,7 +203,7 @@ properties:
         default: null
       bootstrap_samples: {type: integer, minimum: 10, default: 1000, description: "resamples of the replicates for the envelope bands"}
       bootstrap_seed: {type: integer, minimum: 0, default: 0}
-      exclude_failed: {type: boolean, default: false, description: "leave runs whose quality is failed out of the tables, the fits and the calibration's choice"}
+      exclude_failed: {type: boolean, default: false, description: "leave runs whose quality is failed out of the tables, the fits, the mean curves of the figures and the calibration's choice (config/config.yaml: true)"}
       replicate_band: {type: number, exclusiveMinimum: 0, default: 0.10, description: "relative half-width of the 95 % interval of the mean peak that tables/replicate_scatter.csv counts the seeds for (0.10: ±10 %)"}
   figures:
     description: options of the figure rules (no simulation depends on them)
