@@ -10,7 +10,7 @@ from rockshear.analysis.numerics import MEASURES, compare_settings, markdown_tab
 PEAKS = [100.0, 110.0, 90.0, 105.0]  # reference seeds: mean 101.25, 95 % half-width 13.6
 
 
-def runs(shift=0.0, energy=1e-4, wedged_seed=None, factor=1.0):
+def runs(shift=0.0, energy=1e-4, wedged_seed=None, factor=1.0, ringing_seed=None):
     rows = []
     for safety, offset in ((0.5, 0.0), (factor, shift)):
         for seed, peak in enumerate(PEAKS, start=1):
@@ -28,6 +28,7 @@ def runs(shift=0.0, energy=1e-4, wedged_seed=None, factor=1.0):
                     "energy_balance_error": energy if safety != 0.5 else 1e-5,
                     "steps": 1000 if safety == 0.5 else int(1000 * 0.5 / safety),
                     "wedged": seed == wedged_seed and safety != 0.5,
+                    "consolidation_converged": not (seed == ringing_seed and safety != 0.5),
                 }
             )
     return pd.DataFrame(rows)
@@ -57,6 +58,14 @@ def test_a_small_change_is_kept_and_a_large_one_is_not():
 def test_energy_balance_over_one_percent_is_not_kept():
     row = setting(compare_settings(runs(energy=0.02), (0.5, 0.025)), 1.0)
     assert not row["keeps_answers"]
+
+
+def test_a_consolidation_that_never_comes_to_rest_is_not_kept():
+    # same answers, but one packing rang under the plate for the whole consolidation
+    row = setting(compare_settings(runs(ringing_seed=3), (0.5, 0.025)), 1.0)
+    assert row["consolidated"] == 3
+    assert not row["keeps_answers"]
+    assert setting(compare_settings(runs(), (0.5, 0.025)), 1.0)["keeps_answers"]
 
 
 def test_a_wedged_seed_leaves_both_settings_of_that_seed_out():

@@ -3,14 +3,15 @@
 For every gradation, normal stress and seed, the same specimen is sheared at each
 ``engine.time_step_safety`` factor and each ``test.shear_velocity``. Each run gives its peak,
 largest compression, strain at it, dilation at the end, energy balance error, base load
-ratio at the peak, wall time and step count (``numerics_study_runs.csv``). Each setting is
+ratio at the peak, whether its consolidation came to rest, wall time and step count
+(``numerics_study_runs.csv``). Each setting is
 then compared with a reference on the replicate means (factors: against the first factor;
 velocities: each against half of it, as the rate study asks), over the seeds whose runs pass
 the base load gate at both settings (a wedged run is a different realisation of the box, not
 of the numerics): the change of the mean, the 95 % interval of the paired differences, and
 the reference's own seed-to-seed interval (``numerics_study.csv``). A setting keeps the
-answers when every mean change lies within the reference's 95 % interval and its energy
-balance error stays under 1 %.
+answers when every mean change lies within the reference's 95 % interval, its energy
+balance error stays under 1 % and every consolidation came to rest.
 
     python workflow/scripts/numerics_study.py OUTDIR --safety 0.5 0.75 1.0 \
         --gradations A B C --stresses 50 200 --seeds 1 2 3 4 [--specimens results/specimens]
@@ -77,6 +78,7 @@ def run_once(outdir, specimen, gradation, seed, stress, safety, velocity):
             time_step=float(a["time_step"]),
             steps=int(a["steps"]),
             quality=str(a["quality"]),
+            consolidation_converged=bool(a["consolidation_converged"]),
         )
     limit = config["test"]["quality_gates"]["base_load_ratio"]
     row.update(

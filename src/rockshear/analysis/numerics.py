@@ -2,7 +2,8 @@
 the replicate means by more than the seeds scatter?
 
 ``runs`` has one row per run: gradation, normal_stress_kpa, seed, time_step_safety,
-shear_velocity, the MEASURES, energy_balance_error, steps and ``wedged`` (the run failed the
+shear_velocity, the MEASURES, energy_balance_error, steps, ``consolidation_converged`` (the
+specimen came to rest under the plate before shearing) and ``wedged`` (the run failed the
 base load gate). Seeds wedged at either setting are left out of that comparison: a wedge is
 a different realisation of the box, not an effect of the numerics."""
 
@@ -17,7 +18,10 @@ ENERGY_LIMIT = 0.01
 def compare_settings(runs, reference):
     """Per gradation, stress and setting: the change of each mean against the reference
     setting over the seeds unwedged at both, with the paired 95 % interval and the
-    reference's seed-to-seed 95 % interval of the mean."""
+    reference's seed-to-seed 95 % interval of the mean. A setting keeps the answers when
+    every change is inside that interval, its energy balance error stays under ENERGY_LIMIT
+    and every one of its consolidations converged: a packing that never comes to rest under
+    a constant plate at a longer step is ringing at the edge of the scheme's stability."""
     keys = ["gradation", "normal_stress_kpa"]
     settings = ["time_step_safety", "shear_velocity"]
     rows = []
@@ -33,6 +37,7 @@ def compare_settings(runs, reference):
             row.update(seeds=len(seeds), unwedged=len(clean))
             row["energy_balance_error_max"] = float(other.energy_balance_error.max())
             row["steps_ratio"] = float(other.steps.mean() / base.steps.mean())
+            row["consolidated"] = int(other.consolidation_converged.astype(bool).sum())
             within = True
             for m in MEASURES:
                 a, b = base.loc[clean, m], other.loc[clean, m]
@@ -44,7 +49,10 @@ def compare_settings(runs, reference):
                 if m != "strain_at_max_compression":
                     bound = row[f"{m}_reference_ci95"]
                     within &= bool(abs(row[f"{m}_change"]) <= bound) if bound == bound else False
-            row["keeps_answers"] = bool(within and row["energy_balance_error_max"] < ENERGY_LIMIT)
+            at_rest = row["consolidated"] == len(other)
+            row["keeps_answers"] = bool(
+                within and at_rest and row["energy_balance_error_max"] < ENERGY_LIMIT
+            )
             rows.append(row)
     return pd.DataFrame(rows)
 
@@ -53,8 +61,8 @@ def markdown_table(table):
     lines = [
         "| gradation | sigma_n (kPa) | safety | v (m/s) | seeds (unwedged) | steps | peak (kPa) "
         "| change ± paired 95 % | reference 95 % | compression (mm) | dilation at end (mm) "
-        "| energy error | keeps |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| energy error | consolidated | keeps |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in table.itertuples():
         lines.append(
@@ -63,6 +71,7 @@ def markdown_table(table):
             f"| {r.peak_kpa_mean:.0f} | {r.peak_kpa_change:+.0f} ± {r.peak_kpa_paired_ci95:.0f} "
             f"| ± {r.peak_kpa_reference_ci95:.0f} | {r.max_compression_mm_mean:.2f} "
             f"| {r.final_dilation_mm_mean:.1f} ({r.final_dilation_mm_change:+.1f}) "
-            f"| {r.energy_balance_error_max:.1e} | {'yes' if r.keeps_answers else 'no'} |"
+            f"| {r.energy_balance_error_max:.1e} | {r.consolidated} of {r.seeds} "
+            f"| {'yes' if r.keeps_answers else 'no'} |"
         )
     return "\n".join(lines)
