@@ -344,12 +344,40 @@ def one_sphere(position=(0.0, 0.0, 0.0), velocity=(0.0, 0.0, 0.0)):
     return scene
 
 
-def test_time_step_above_the_critical_one_is_refused():
+def test_time_step_at_the_stability_bound_is_refused():
     scene = one_sphere()
     critical = Simulation(scene).critical_dt
-    with pytest.raises(ValueError, match="stable limit"):
-        Simulation(scene, dt=1.01 * critical)
-    Simulation(scene, dt=critical)  # the limit itself is accepted
+    # the bound of one body on one contact, 2 sqrt(m / K), is marginal: refused
+    with pytest.raises(ValueError, match="stable bound"):
+        Simulation(scene, dt=2.0 * critical)
+    with pytest.raises(ValueError, match="time_step_safety must be in"):
+        Simulation(scene, time_step_safety=2.0)
+    assert Simulation(scene, dt=1.99 * critical).dt == pytest.approx(1.99 * critical)
+
+
+def test_one_contact_rings_at_the_leapfrog_amplitude_near_the_stability_bound():
+    """A sphere on a floor, no damping, at 1.9 x the critical step (set by the sphere's
+    rotation, so its bounce sees w dt = 1.9 sqrt(0.4) = 1.2): the leapfrog's oscillation
+    about the rest overlap has the discrete amplitude a / sqrt(1 - (w dt / 2)^2) for a
+    start at rest a from it (1.25 a here, against a for the exact motion)."""
+    stiffness = series_stiffness(1e8, 1e9)
+    scene = Scene((-0.05, -0.05, -0.01), (0.05, 0.05, 0.5))
+    scene.add_wall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 0.05, 0.05)
+    mass = RHO * 4.0 / 3.0 * np.pi * RADIUS**3
+    rest = mass * 9.81 / stiffness
+    start = 1.2 * rest  # 0.2 x rest from it: the sphere never leaves the floor
+    scene.add_sphere((0.0, 0.0, RADIUS - start), RADIUS, RHO)
+    critical = Simulation(scene).critical_dt
+    sim = Simulation(scene, dt=1.9 * critical, local_damping=0.0)
+    w_dt = sim.dt * np.sqrt(stiffness / mass)
+    assert w_dt == pytest.approx(1.9 * np.sqrt(0.4), rel=1e-6)
+    overlaps = []
+    for _ in range(2000):
+        sim.run(1)
+        overlaps.append(RADIUS - float(sim.bodies.position[0, 2]))
+    amplitude = 0.2 * rest / np.sqrt(1.0 - (w_dt / 2.0) ** 2)
+    swing = np.abs(np.array(overlaps) - rest)
+    assert swing.max() == pytest.approx(amplitude, rel=0.02)
 
 
 def test_body_leaving_the_domain_stops_the_run_naming_step_and_body():

@@ -43,7 +43,7 @@ use rule rate_study as time_step_study with:
     benchmark:
         "benchmarks/studies/time_step_study.tsv"
     params:
-        safety=[0.5, 0.75, 1.0],
+        safety=[0.5, 0.75, 1.0, 1.25, 1.5],
         velocities=[0.025],
         stresses=[50.0, 200.0],
         seeds=NUMERICS_SEEDS,

@@ -66,7 +66,7 @@ from .integrate import (
 )
 from .neighbours import rebuild_neighbour_lists
 from .ordering import cell_order, renumber_bodies
-from .timestep import critical_time_step
+from .timestep import STABILITY_BOUND, critical_time_step
 
 
 class SimulationError(RuntimeError):
@@ -252,8 +252,10 @@ class Simulation:
             raise ValueError(f"local_damping must be in [0, 1), got {local_damping}")
         if viscous_damping < 0.0:
             raise ValueError(f"viscous_damping must be >= 0, got {viscous_damping}")
-        if not 0.0 < time_step_safety <= 1.0:
-            raise ValueError(f"time_step_safety must be in (0, 1], got {time_step_safety}")
+        if not 0.0 < time_step_safety < STABILITY_BOUND:
+            raise ValueError(
+                f"time_step_safety must be in (0, {STABILITY_BOUND:g}), got {time_step_safety}"
+            )
         self.critical_dt, self.critical_dt_reason = critical_time_step(
             self.bodies, self.spheres, self.walls
         )
@@ -261,10 +263,12 @@ class Simulation:
             dt = time_step_safety * self.critical_dt
         elif not dt > 0.0:
             raise ValueError(f"dt must be positive, got {dt}")
-        elif dt > self.critical_dt:
+        elif not dt < STABILITY_BOUND * self.critical_dt:
+            bound = STABILITY_BOUND * self.critical_dt
             raise ValueError(
-                f"dt = {dt:.3g} s is above the stable limit {self.critical_dt:.3g} s "
-                f"({self.critical_dt_reason}); use dt <= {self.critical_dt:.3g} s or dt=None"
+                f"dt = {dt:.3g} s is at or above the stable bound {bound:.3g} s "
+                f"(2 x the critical step, {self.critical_dt_reason}); use dt < {bound:.3g} s "
+                "or dt=None"
             )
         if skin is None:
             skin = 0.1 * float(self.spheres.radius.mean())

@@ -8,9 +8,10 @@ stiffness with the stiffest partner in the scene, a wall when walls are stiffer)
 
 (a contact at lever arm l of a clump adds K l^2 of rotational stiffness). The scene's
 critical step is the smallest over bodies, normal and shear stiffness alike. A single
-contact would be stable up to 2 sqrt(m/K); part of that factor 2 is kept in reserve for
-the several contacts a body carries in a dense packing, and the default step is a further
-``time_step_safety`` (0.5) times this limit. An explicit dt above it is refused.
+contact would be stable up to 2 sqrt(m/K) (STABILITY_BOUND x the critical step); part of
+that factor 2 is kept in reserve for the several contacts a body carries in a dense
+packing, and the step is ``time_step_safety`` x the critical step, below the bound. A step
+at or above the bound is refused; below it, the energy balance is the check of stability.
 
 Measured on the bench packing (700 gradation-A clumps, walls 10x stiffer, shearing, no
 damping): energy balance within 2e-5 up to 1.5 x the critical step, unstable (balance
@@ -21,6 +22,10 @@ error 8%) at 2 x. For gradation A the critical step is about 4.5e-6 s, so the st
 import numpy as np
 
 from .contact import series_stiffness
+
+# one body on one contact of stiffness K: the central difference is stable for
+# dt < 2 / omega = 2 sqrt(m / K)
+STABILITY_BOUND = 2.0
 
 
 def critical_time_step(bodies, spheres, walls):

@@ -135,8 +135,8 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "shear runs stiffer than soft_contact_stiffness: dt = this x the critical step (docs/numerics.md: 1 doubles the servo's noise at 1e9)"}
-      soft_contact_time_step_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0, description: "shear runs at particle stiffness <= soft_contact_stiffness: dt = this x the critical step (docs/numerics.md: at 1e8, 1 keeps the answers within the seeds' scatter)"}
+      time_step_safety: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 0.5, description: "shear runs stiffer than soft_contact_stiffness: dt = this x the critical step (docs/numerics.md: 1 doubles the servo's noise at 1e9)"}
+      soft_contact_time_step_safety: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2, default: 1.0, description: "shear runs at particle stiffness <= soft_contact_stiffness: dt = this x the critical step (docs/numerics.md: at 1e8, 1 keeps the answers within the seeds' scatter; at 1.25 a specimen rings under the plate)"}
       soft_contact_stiffness: {type: number, exclusiveMinimum: 0, default: 1.0e8, description: "N/m: the stiffest runs that take soft_contact_time_step_safety"}
       dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
       threads:
