@@ -15,8 +15,9 @@ at or above the bound is refused; below it, the energy balance is the check of s
 
 Measured on the bench packing (700 gradation-A clumps, walls 10x stiffer, shearing, no
 damping): energy balance within 2e-5 up to 1.5 x the critical step, unstable (balance
-error 8%) at 2 x. For gradation A the critical step is about 4.5e-6 s, so the study's
-1e-5 s is refused, as it should be.
+error 8%) at 2 x. Specimens consolidating under a plate (docs/numerics.md) are stricter:
+at 1.5 x none came to rest, at 1.25 x one of 24 did not, at 1 x all did. For gradation A
+the critical step is about 4.5e-6 s, so the study's 1e-5 s is refused, as it should be.
 """
 
 import numpy as np
