@@ -298,11 +298,18 @@ def test_energy_balance_closes_while_clumps_settle_in_a_box():
     assert dissipated > 0.95 * e["gravity_work"]
 
 
-def test_energy_budget_counts_the_strain_of_initial_overlaps():
-    radius, overlap = RADIUS, 1e-4  # 1 % of the radius
+def sphere_on_floor(overlap):
+    """One sphere of RADIUS on a frictionless floor wall at z = 0, overlapping it by
+    ``overlap`` (m), at rest."""
     scene = Scene((-0.05, -0.05, -0.01), (0.05, 0.05, 0.5))
     scene.add_wall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 0.05, 0.05)
-    scene.add_sphere((0.0, 0.0, radius - overlap), radius, RHO)
+    scene.add_sphere((0.0, 0.0, RADIUS - overlap), RADIUS, RHO)
+    return scene
+
+
+def test_energy_budget_counts_the_strain_of_initial_overlaps():
+    overlap = 1e-4  # 1 % of the radius
+    scene = sphere_on_floor(overlap)
     critical = Simulation(scene, gravity=NO_GRAVITY).critical_dt
     sim = Simulation(scene, dt=critical / 50, gravity=NO_GRAVITY, local_damping=0.0)
     sim.run(2_000)  # pushed off within ~80 steps, then flying free
@@ -361,12 +368,10 @@ def test_one_contact_rings_at_the_leapfrog_amplitude_near_the_stability_bound():
     about the rest overlap has the discrete amplitude a / sqrt(1 - (w dt / 2)^2) for a
     start at rest a from it (1.25 a here, against a for the exact motion)."""
     stiffness = series_stiffness(1e8, 1e9)
-    scene = Scene((-0.05, -0.05, -0.01), (0.05, 0.05, 0.5))
-    scene.add_wall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 0.05, 0.05)
     mass = RHO * 4.0 / 3.0 * np.pi * RADIUS**3
-    rest = mass * 9.81 / stiffness
-    start = 1.2 * rest  # 0.2 x rest from it: the sphere never leaves the floor
-    scene.add_sphere((0.0, 0.0, RADIUS - start), RADIUS, RHO)
+    rest = mass * G / stiffness
+    # 0.2 x rest from it: the sphere never leaves the floor
+    scene = sphere_on_floor(1.2 * rest)
     critical = Simulation(scene).critical_dt
     sim = Simulation(scene, dt=1.9 * critical, local_damping=0.0)
     w_dt = sim.dt * np.sqrt(stiffness / mass)

@@ -267,8 +267,8 @@ class Simulation:
             bound = STABILITY_BOUND * self.critical_dt
             raise ValueError(
                 f"dt = {dt:.3g} s is at or above the stable bound {bound:.3g} s "
-                f"(2 x the critical step, {self.critical_dt_reason}); use dt < {bound:.3g} s "
-                "or dt=None"
+                f"({STABILITY_BOUND:g} x the critical step, {self.critical_dt_reason}); "
+                f"use dt < {bound:.3g} s or dt=None"
             )
         if skin is None:
             skin = 0.1 * float(self.spheres.radius.mean())
