@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from rockshear.pipeline.config import ConfigError, load_config, read_yaml, validate
+from rockshear.pipeline.config import ConfigError, load_config, read_yaml, schema, validate
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -55,3 +55,14 @@ def test_bad_values_fail_naming_the_key_and_what_is_allowed(text, names):
 def test_a_missing_config_file_is_named(tmp_path):
     with pytest.raises(ConfigError, match="--config: file not found"):
         load_config(tmp_path / "nope.yaml")
+
+
+def test_each_caller_gets_a_schema_of_its_own():
+    # the schema is parsed once per process; a caller that edits its copy (filling defaults,
+    # say) must not change what the next caller reads
+    first = schema()
+    first["properties"]["engine"]["properties"].clear()
+    first["added"] = True
+    again = schema()
+    assert "added" not in again
+    assert "threads" in again["properties"]["engine"]["properties"]

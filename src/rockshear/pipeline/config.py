@@ -4,6 +4,7 @@ them, and validation errors that name the key and the allowed values."""
 import copy
 import math
 import re
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -38,6 +39,13 @@ class ConfigError(ValueError):
 
 
 def schema():
+    """The config schema, a copy of its own for each caller (callers may change it)."""
+    return copy.deepcopy(_parsed_schema())
+
+
+@lru_cache(maxsize=1)
+def _parsed_schema():
+    # parsed once per process: a run reads it about ten times, at 40 ms a parse
     text = resources.files("rockshear.pipeline").joinpath("data/config.schema.yaml").read_text()
     return read_yaml(text)
 

@@ -91,7 +91,7 @@ def engine_version(package_dir=None):
     writes the specimen and run files (ENGINE_FILES). Changes exactly when the results may.
     ``package_dir``: another copy of the package (tests)."""
     if package_dir is None:
-        return _installed_versions()[0]
+        return _installed_engine_version()
     return _code_hash(Path(package_dir), ENGINE_FOLDERS, ENGINE_DATA, ENGINE_FILES)
 
 
@@ -115,13 +115,20 @@ def analysis_version(package_dir=None):
     """A hash of the analysis, figure, export and store code: a change redraws, never
     resimulates."""
     if package_dir is None:
-        return _installed_versions()[1]
+        return _installed_analysis_version()
     return _code_hash(Path(package_dir), ANALYSIS_FOLDERS)
 
 
+# once per process, and each only where it is asked for: a run needs the engine's version,
+# the analysis its own, and hashing a folder's syntax trees takes a tenth of a second or more
 @lru_cache(maxsize=1)
-def _installed_versions():
-    return engine_version(PACKAGE_DIR), analysis_version(PACKAGE_DIR)
+def _installed_engine_version():
+    return engine_version(PACKAGE_DIR)
+
+
+@lru_cache(maxsize=1)
+def _installed_analysis_version():
+    return analysis_version(PACKAGE_DIR)
 
 
 # the packages whose arithmetic a realisation's bits rest on
