@@ -3,6 +3,12 @@ alone on the bench packing (``rockshear bench``'s cached packing, bodies ordered
 the upper box moving).
 
     python docs/bench/step_stages.py --parents 700 --steps 2000 --rounds 8
+    python docs/bench/step_stages.py --specimen results/specimens/A/seed1.nc
+
+With ``--specimen`` the stages are timed on a shear run's state instead: the specimen
+consolidated at 200 kPa (k = 1e8 N/m) and sheared past the start-up ramp, as a campaign run
+is, and two more stages are timed: the guards' pass over the bodies and the servo's update
+(both serial, every step).
 
 Stages: the sphere-sphere pair loop (the serial kernel, the parallel kernel on one chunk and
 one thread, and on two chunks and two threads), the sphere-wall loop (serial in every case),
@@ -37,12 +43,14 @@ from rockshear.dem.contact import (  # noqa: E402
     sphere_wall_forces,
 )
 from rockshear.dem.integrate import (  # noqa: E402
+    first_failing_body,
     move_clumps_in_parallel,
     place_member_spheres,
     rotate_bodies,
     sum_body_forces,
     translate_bodies,
 )
+from rockshear.dem.servo import servo_velocity  # noqa: E402
 from rockshear.store.provenance import git_commit  # noqa: E402
 
 CSV = Path(__file__).resolve().parent / "step_stages.csv"
@@ -88,6 +96,56 @@ def parallel_body_pass(bodies, spheres, pairs, wall_contacts, params, accumulato
         move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators)
 
 
+@njit
+def guards(bodies, lo, hi, steps):
+    for _ in range(steps):
+        first_failing_body(bodies, lo, hi)
+
+
+@njit
+def servo_updates(spheres, walls, wall_contacts, n, wall, min_contacts, steps):
+    """The servo's velocity for a 0.09 m2 plate, as each update computes it."""
+    for _ in range(steps):
+        servo_velocity(
+            spheres, walls, wall_contacts, n, wall, 0.09, 1.0, 1e-5, 0.5, 1.0, min_contacts
+        )
+
+
+class _Quiet:
+    def update(self, *args, **kwargs):
+        pass
+
+    say = warn = update
+
+
+def sheared_run(specimen_path):
+    """The simulation of a shear run of the specimen at 200 kPa, k = 1e8, past its ramp."""
+    from rockshear.dem.servo import MIN_CONTACTS, WALL
+    from rockshear.pipeline.config import load_config
+    from rockshear.protocol.direct_shear import DirectShearTest
+    from rockshear.store import io
+
+    config = load_config(None)
+    config["test"]["max_shear_strain"] = 0.004
+    config["test"]["snapshot_strains"] = []
+    test = DirectShearTest(io.read_specimen(specimen_path), config, 200e3, 1e8)
+    test.consolidate(_Quiet())
+    test.shear(_Quiet())
+    servo = test._servo_parameters()
+    return test.sim, int(servo[WALL]), servo[MIN_CONTACTS]
+
+
+def run_stage_calls(sim, wall, min_contacts):
+    """The stages only a shear run has: the guards and the servo update."""
+    n_walls = int(sim.counters[S.N_WALL_PAIRS])
+    lo, hi = sim.params.domain_lo, sim.params.domain_hi
+    wall_args = (sim.spheres, sim.walls, sim.wall_contacts, n_walls, wall, min_contacts)
+    return {
+        "guards (first_failing_body)": (1, lambda k: guards(sim.bodies, lo, hi, k)),
+        "servo update": (1, lambda k: servo_updates(*wall_args, k)),
+    }
+
+
 def stage_calls(sim, steps):
     """Each variant: (threads, a call that runs the stage ``steps`` times)."""
     one = sim.params._replace(chunks=1)
@@ -125,9 +183,9 @@ def stage_calls(sim, steps):
     }
 
 
-def time_stages(sim, steps, rounds):
+def time_stages(sim, steps, rounds, extra=None):
     start = sim.state_arrays()
-    calls = stage_calls(sim, steps)
+    calls = stage_calls(sim, steps) | (extra or {})
     times = {name: [] for name in calls}
     for threads, call in calls.values():  # compile or load every variant first
         numba.set_num_threads(threads)
@@ -147,17 +205,24 @@ def main():
     parser.add_argument("--parents", type=int, default=700)
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--rounds", type=int, default=8)
+    parser.add_argument("--specimen", type=Path, help="time a shear run's state of this specimen")
     parser.add_argument("--label", default="", help="what is compared (written to the CSV)")
     args = parser.parse_args()
     load = os.getloadavg()[0]
-    sim = sheared_packing("clumps", lambda *a: None, args.parents, 2, "cell")
-    times = time_stages(sim, args.steps, args.rounds)
+    if args.specimen:
+        sim, wall, min_contacts = sheared_run(args.specimen)
+        extra = run_stage_calls(sim, wall, min_contacts)
+        size = "/".join(args.specimen.with_suffix("").parts[-2:])  # e.g. A/seed1
+    else:
+        sim, extra = sheared_packing("clumps", lambda *a: None, args.parents, 2, "cell"), None
+        size = args.parents
+    times = time_stages(sim, args.steps, args.rounds, extra)
     rows = []
     for name, values in times.items():
         row = {
             "label": args.label,
             "git_commit": git_commit()[:7],
-            "parents": args.parents,
+            "parents": size,
             "spheres": int(sim.spheres.radius.shape[0]),
             "pairs": int(sim.counters[S.N_PAIRS]),
             "stage": name,
