@@ -124,6 +124,29 @@ def touching_stiffness(spheres, walls, wall_contacts, n_wall_contacts, wall):
 
 
 @njit(cache=True, error_model="numpy")
+def floor_stiffness(spheres, walls, wall, min_contacts):
+    """The series stiffness of ``min_contacts`` contacts of the stiffest particle with
+    ``wall``, N/m: the least K the servo assumes (0 when min_contacts is 0)."""
+    if min_contacts <= 0:
+        return 0.0
+    k_particle = spheres.normal_stiffness.max()
+    k_wall = walls.normal_stiffness[wall]
+    return min_contacts * k_particle * k_wall / (k_particle + k_wall)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clipped_velocity(stiffness, floor, area, stress_error, interval, gain, max_velocity):
+    """v = gain A e / (K dt_servo) with K at least ``floor`` (when it is positive), clipped
+    at max_velocity; a wall touching nothing approaches at max_velocity."""
+    if floor > 0.0:
+        stiffness = max(stiffness, floor)
+    if stiffness == 0.0:
+        return -max_velocity
+    velocity = gain * area * stress_error / (stiffness * interval)
+    return max(-max_velocity, min(max_velocity, velocity))
+
+
+@njit(cache=True, error_model="numpy")
 def servo_velocity(
     spheres,
     walls,
@@ -140,15 +163,15 @@ def servo_velocity(
     """The wall's velocity that removes ``gain`` of the stress error in one interval on a
     rigid specimen; K is at least ``min_contacts`` particle contacts (a wall touching little
     approaches at the speed that builds ``gain`` of the error on its first contact)."""
-    stiffness = touching_stiffness(spheres, walls, wall_contacts, n_wall_contacts, wall)
-    if min_contacts > 0:
-        k_particle = spheres.normal_stiffness.max()
-        k_wall = walls.normal_stiffness[wall]
-        stiffness = max(stiffness, min_contacts * k_particle * k_wall / (k_particle + k_wall))
-    if stiffness == 0.0:
-        return -max_velocity
-    velocity = gain * area * stress_error / (stiffness * interval)
-    return max(-max_velocity, min(max_velocity, velocity))
+    return _clipped_velocity(
+        touching_stiffness(spheres, walls, wall_contacts, n_wall_contacts, wall),
+        floor_stiffness(spheres, walls, wall, min_contacts),
+        area,
+        stress_error,
+        interval,
+        gain,
+        max_velocity,
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -177,6 +200,7 @@ def run_servo_intervals(
     steps = int(servo[INTERVAL_STEPS])
     interval = steps * params.dt
     target = servo[TARGET]
+    floor = floor_stiffness(spheres, walls, wall, servo[MIN_CONTACTS])  # fixed over the call
     for k in range(max_intervals):
         travel = walls.centre[reference, axis] - servo[ORIGIN]
         if (
@@ -188,18 +212,14 @@ def run_servo_intervals(
         area = servo[LENGTH] * (servo[WIDTH] - travel)
         error = walls.force[wall, 2] / area - target
         integral = state[INTEGRAL] + error * interval
-        velocity = servo_velocity(
-            spheres,
-            walls,
-            wall_contacts,
-            counters[S.N_WALL_PAIRS],
-            wall,
+        velocity = _clipped_velocity(
+            touching_stiffness(spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], wall),
+            floor,
             area,
             error + integral / servo[INTEGRAL_TIME],
             interval,
             servo[GAIN],
             servo[MAX_VELOCITY],
-            servo[MIN_CONTACTS],
         )
         if abs(velocity) < servo[MAX_VELOCITY]:
             state[INTEGRAL] = integral
