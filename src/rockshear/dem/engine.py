@@ -13,10 +13,12 @@ One step, in order (read ``advance`` top to bottom):
 A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one pass,
 ``move_single_spheres``, with the same arithmetic in the same order (bit-identical, tested).
 
-With ``threads`` > 1 the pair loop (2) and the body passes (4-6) run in contiguous chunks of
-contacts or bodies on numba threads (``parallel=True`` kernels whose chunks are the serial,
-vectorised loops); the wall contacts, the rebuild and the reductions stay serial. The
-serial kernels are untouched at ``threads=1``, and any chunking gives the same bits
+With ``threads`` > 1 the pair loop (2) and the body passes and guards (4-6) run in
+contiguous chunks of contacts or bodies on numba threads (``parallel=True`` kernels whose
+chunks are the serial, vectorised loops); the wall contacts, the rebuild and the
+reductions stay serial (a parallel region costs about 4 us to enter and leave, more than
+the wall contacts of the study's box take: docs/engine.md). The serial kernels are
+untouched at ``threads=1``, and any chunking gives the same bits
 (tests/dem/test_threads.py).
 
 Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan, which
@@ -127,25 +129,24 @@ def step_loop(
             largest_sq, status, body = move_single_spheres(
                 bodies, spheres, pairs, wall_contacts, params, accumulators
             )
+        elif params.chunks > 1:
+            largest_sq, status, body = move_clumps_in_parallel(
+                bodies, spheres, pairs, wall_contacts, params, accumulators
+            )
         else:
-            if params.chunks > 1:
-                largest_sq = move_clumps_in_parallel(
-                    bodies, spheres, pairs, wall_contacts, params, accumulators
-                )
-            else:
-                sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
-                translate_bodies(
-                    bodies,
-                    dt,
-                    params.local_damping,
-                    params.gravity,
-                    params.damp_gravity,
-                    accumulators,
-                )
-                rotate_bodies(
-                    bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
-                )
-                largest_sq = place_member_spheres(bodies, spheres)
+            sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+            translate_bodies(
+                bodies,
+                dt,
+                params.local_damping,
+                params.gravity,
+                params.damp_gravity,
+                accumulators,
+            )
+            rotate_bodies(
+                bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
+            )
+            largest_sq = place_member_spheres(bodies, spheres)
             status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
         wall_travel = move_walls(walls, dt)
         counters[S.STEP] += 1

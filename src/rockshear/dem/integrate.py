@@ -601,33 +601,48 @@ def _single_spheres_chunks(load_arrays, arrays, q, settings, n, chunks):
 
 
 @njit(cache=True, error_model="numpy")
+def _failing_bodies(translation, rotation, lo, hi, start, stop):
+    """How many of bodies start:stop fail a guard (body_status), from the arrays of the
+    translation and the rotation."""
+    position, velocity, momentum = translation[3], translation[4], rotation[2]
+    failing = 0
+    for b in range(start, stop):
+        failing += body_status(position, velocity, momentum, b, lo, hi) != S.OK
+    return failing
+
+
+@njit(cache=True, error_model="numpy")
 def _clump_range(arrays, settings, start, stop):
     """The body passes of a clump scene for bodies start:stop: gather, translation,
     rotation, member placement (each body reads and writes only its own rows, and its
-    spheres'); returns the largest squared displacement since the rebuild among them.
-    settings = (dt, alpha, gravity, damp_gravity, track_sphere_orientation)."""
+    spheres'), then the guards; returns the largest squared displacement since the rebuild
+    among them and the number failing a guard. settings = (dt, alpha, gravity,
+    damp_gravity, track_sphere_orientation, domain lo, domain hi)."""
     gather, loads, translation, rotation, placement = arrays
-    dt, alpha, gravity, damp_gravity, track = settings
+    dt, alpha, gravity, damp_gravity, track, lo, hi = settings
     _gather_range(gather, loads, gravity, start, stop)
     _translation_range(translation, dt, alpha, gravity, damp_gravity, start, stop)
     _rotation_range(rotation, dt, alpha, track, start, stop)
-    return _placement_range(placement, start, stop)
+    largest = _placement_range(placement, start, stop)
+    return largest, _failing_bodies(translation, rotation, lo, hi, start, stop)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def _clump_chunks(arrays, settings, n, chunks):
     """_clump_range over 0:n in ``chunks`` contiguous chunks, run in parallel (tuples
-    unpacked and rebuilt, as in _single_spheres_chunks)."""
+    unpacked and rebuilt, as in _single_spheres_chunks); returns the largest squared
+    displacement and the number of bodies failing a guard."""
     gather, loads, translation, rotation, placement = arrays
     g0, g1, g2, g3, g4, g5 = gather
     l0, l1, l2, l3, l4, l5, l6 = loads
     t0, t1, t2, t3, t4 = translation
     r0, r1, r2, r3, r4, r5, r6 = rotation
     p0, p1, p2, p3, p4, p5, p6, p7, p8, p9 = placement
-    dt, alpha, gravity, damp_gravity, track = settings
+    dt, alpha, gravity, damp_gravity, track, lo, hi = settings
     largest = np.zeros(chunks)
+    failing = np.zeros(chunks, np.int64)
     for c in prange(chunks):
-        largest[c] = _clump_range(
+        largest[c], failing[c] = _clump_range(
             (
                 (g0, g1, g2, g3, g4, g5),
                 (l0, l1, l2, l3, l4, l5, l6),
@@ -635,19 +650,20 @@ def _clump_chunks(arrays, settings, n, chunks):
                 (r0, r1, r2, r3, r4, r5, r6),
                 (p0, p1, p2, p3, p4, p5, p6, p7, p8, p9),
             ),
-            (dt, alpha, gravity, damp_gravity, track),
+            (dt, alpha, gravity, damp_gravity, track, lo, hi),
             chunk_start(n, chunks, c),
             chunk_start(n, chunks, c + 1),
         )
-    return largest.max()
+    return largest.max(), failing.sum()
 
 
 @njit(cache=True, error_model="numpy")
 def move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators):
-    """sum_body_forces, translate_bodies, rotate_bodies and place_member_spheres in
-    params.chunks chunks of bodies run in parallel: the same arithmetic per body, the losses
-    summed afterwards in the same order, so the same bits. Returns the largest squared
-    displacement since the rebuild."""
+    """sum_body_forces, translate_bodies, rotate_bodies, place_member_spheres and the guards
+    in params.chunks chunks of bodies run in parallel: the same arithmetic per body, the
+    losses summed afterwards in the same order, so the same bits. Returns (the largest
+    squared displacement since the rebuild, status, first failing body), as
+    move_single_spheres."""
     n = bodies.mass.shape[0]
     arrays = (
         _gather_arrays(bodies, spheres),
@@ -662,8 +678,13 @@ def move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accum
         params.gravity,
         params.damp_gravity,
         params.track_sphere_orientation,
+        params.domain_lo,
+        params.domain_hi,
     )
-    largest = _clump_chunks(arrays, settings, n, params.chunks)
+    largest, failing = _clump_chunks(arrays, settings, n, params.chunks)
     accumulators[1] += ordered_sum(bodies.translation_loss, n)
     accumulators[1] += ordered_sum(bodies.rotation_loss, n)
-    return largest
+    if failing == 0:
+        return largest, S.OK, -1
+    status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
+    return largest, status, body
