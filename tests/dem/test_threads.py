@@ -8,9 +8,9 @@ for bit: positions, quaternions, angular momenta, contact and wall forces, energ
 import numba
 import numpy as np
 import pytest
-from scenes import RADIUS, RHO, add_closed_box, clump_gas
+from scenes import RADIUS, RHO, TEMPLATES, VOLUME, add_closed_box, clump_gas
 
-from rockshear.dem.engine import Simulation
+from rockshear.dem.engine import Simulation, SimulationError
 from rockshear.dem.scene import Scene
 
 STEPS = 2000
@@ -134,6 +134,46 @@ def test_single_spheres_on_two_threads_are_bit_identical_to_one(track):
     assert most_pairs > 10
     parallel, _ = run(sphere_gas(), threads=2, track_sphere_orientation=track)
     assert_bit_identical(serial, parallel)
+
+
+def flying_clumps(leaving):
+    """Four clumps apart in free space (a 0.1 m domain); those in ``leaving`` fly out of it
+    together, at the same step."""
+    scene = Scene((-0.05,) * 3, (0.05,) * 3)
+    scene.add_template(TEMPLATES[0])
+    for b, y in enumerate((-0.03, -0.01, 0.01, 0.03)):
+        speed = -20.0 if b in leaving else 0.0
+        scene.add_clump(TEMPLATES[0].name, (-0.03, y, 0.0), VOLUME, RHO, velocity=(speed, 0, 0))
+    return scene
+
+
+def failure(scene, threads, chunks=None, poison=None):
+    """The SimulationError's message of a run of ``scene``; ``poison`` a body whose
+    velocity is set to NaN first."""
+    sim = Simulation(scene, threads=threads, gravity=(0.0, 0.0, 0.0))
+    if chunks is not None:
+        sim.params = sim.params._replace(chunks=chunks)
+    if poison is not None:
+        sim.bodies.velocity[poison, 1] = np.nan
+    with pytest.raises(SimulationError) as error:
+        sim.run(10_000)
+    return str(error.value)
+
+
+@needs_two_threads
+@pytest.mark.parametrize(
+    "leaving, poison, expected",
+    [
+        ({1, 3}, None, "body 1: the body left"),  # two at once: the first one is named
+        ({3}, None, "body 3: the body left"),  # in the last chunk
+        (set(), 2, "body 2: position, velocity or angular momentum is not finite"),
+    ],
+)
+def test_the_guards_name_the_same_body_and_step_on_any_chunking(leaving, poison, expected):
+    serial = failure(flying_clumps(leaving), threads=1, poison=poison)
+    assert expected in serial
+    for chunks in (2, 3):
+        assert failure(flying_clumps(leaving), threads=2, chunks=chunks, poison=poison) == serial
 
 
 @needs_two_threads
