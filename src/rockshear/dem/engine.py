@@ -16,8 +16,8 @@ A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one
 With ``threads`` > 1 the pair loop (2) and the body passes and guards (4-6) run in
 contiguous chunks of contacts or bodies on numba threads (``parallel=True`` kernels whose
 chunks are the serial, vectorised loops); the wall contacts, the rebuild and the
-reductions stay serial (a parallel region costs about 4 us to enter and leave, more than
-the wall contacts of the study's box take: docs/engine.md). The serial kernels are
+reductions stay serial (entering and leaving a parallel region costs about 4 us, what
+splitting the study's wall contacts would save: docs/engine.md). The serial kernels are
 untouched at ``threads=1``, and any chunking gives the same bits
 (tests/dem/test_threads.py).
 
