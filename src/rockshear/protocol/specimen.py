@@ -378,26 +378,133 @@ def _preparation_simulation(scene, config, scale):
     return Simulation(scene, dt=dt, threads=engine.get("threads", 1), **options)
 
 
-def generate_specimen(config, gradation, seed, progress=None):
-    """Generate one specimen; ``progress(message)`` is told each stage."""
-    say = progress or (lambda message: None)
+def _checked_request(config, gradation):
+    """The gradation's entry, the method and the templates, each refused with the allowed
+    values when the config does not hold it."""
     if gradation not in config["gradations"]:
         raise ValueError(
             f"--gradation: unknown {gradation!r}; allowed: {sorted(config['gradations'])}"
         )
-    spec, contact = config["specimen"], config["contact"]
+    spec = config["specimen"]
     method = spec["method"]
     if method not in METHODS:
         raise ValueError(f"specimen.method: unknown {method!r}; allowed: {list(METHODS)}")
-    g = config["gradations"][gradation]
-    column = method == "deposit"
-    box = ShearBox(**spec["box"], wall_height=(5.0 if column else 1.5) * spec["box"]["height"])
-    warnings = []
+    library = available_templates(config)
+    unknown = [n for n in spec["template_names"] if n not in library]
+    if unknown:
+        raise ValueError(f"specimen.template_names: unknown {unknown}; allowed: {sorted(library)}")
+    return config["gradations"][gradation], method, [library[n] for n in spec["template_names"]]
+
+
+def _box_size_warnings(box, g):
+    """(box size / d_max, the warning when it is below the study's rule)."""
     ratio = min(box.length, box.width) / g["d_max"]
     if ratio < BOX_SIZE_RULE:
-        warnings.append(
+        return ratio, [
             f"box size / d_max = {ratio:.1f} < {BOX_SIZE_RULE:g}: results may show a size effect"
+        ]
+    return ratio, []
+
+
+def _starting_friction(method, spec, contact):
+    """The particle friction the method starts from."""
+    return {
+        "radius_expansion": spec["growth_friction"],
+        "friction_reduction": contact["friction"],
+        "deposit": spec["deposition_friction"],
+    }[method]
+
+
+def _placed(box, diameters, templates, config, friction, rng, method, column):
+    """The clumps placed in the box with its walls, and the engine on them, bodies renumbered
+    by cell (placement is random in space; neighbours then share cache lines). Returns
+    (sim, scene, walls, template name per body, diameter per body)."""
+    spec, contact = config["specimen"], config["contact"]
+    stiffness = contact["stiffness"]
+    scene, names, plate_z = _build_scene(
+        box, diameters, templates, spec, stiffness, friction, rng, method
+    )
+    walls = box.add_walls(
+        scene,
+        plate_z,
+        normal_stiffness=contact["wall_stiffness_factor"] * stiffness,
+        friction=contact["wall_friction"],
+    )
+    sim = _preparation_simulation(scene, config, 1.0 if column else spec["initial_scale"])
+    order = sim.sort_bodies_by_cell()
+    return sim, scene, walls, [names[k] for k in order], diameters[order]
+
+
+def _deposited_and_pressed(sim, history, servo, box, spec, bound, say):
+    """The deposit method: a column at rest under ``deposition_gravity_factor`` x g, then
+    pressed down to the box height; returns the deposit's height."""
+    top = servo.top
+    factor = spec["deposition_gravity_factor"]
+    say(f"deposition under {factor:g} g (dt = {sim.dt:.3g} s)")
+    sim.set_gravity((0.0, 0.0, -9.81 * factor))
+    deposit_height = _deposit(sim, history, box, spec, spec["max_time"])
+    sim.set_gravity((0.0, 0.0, -9.81))
+    if deposit_height > box.height:
+        say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
+        sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
+        _press(sim, history, servo, box, bound, spec["max_time"])
+    else:
+        sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
+    return deposit_height
+
+
+def _grown(sim, history, servo, box, spec, bound, friction, say):
+    """Radius expansion and friction reduction: the clumps grown in place without gravity;
+    returns the friction used last."""
+    say(
+        f"radius expansion from {spec['initial_scale']:g} x size, friction "
+        f"{friction:g} (dt = {sim.dt:.3g} s)"
+    )
+    sim.set_gravity((0.0, 0.0, 0.0))  # grown in place, then settled under gravity
+    last_friction = _grow(sim, history, servo, box, spec, bound, say)
+    sim.set_gravity((0.0, 0.0, -9.81))
+    return last_friction
+
+
+def _packing_state(sim, box, top, diameters, spec, warnings):
+    """Height, mass per body, bulk density, porosity and target porosity of the settled
+    specimen; the porosity's miss of the target is added to ``warnings``."""
+    height = min(float(sim.walls.centre[top, 2]), specimen_surface(sim))
+    solid_volume = float(np.sum(np.pi / 6.0 * diameters**3))
+    mass = sim.bodies.mass.copy()
+    bulk_density = float(mass.sum() / (box.length * box.width * height))
+    porosity = 1.0 - solid_volume / (box.length * box.width * height)
+    target_porosity = _target_porosity(spec)
+    if abs(porosity - target_porosity) > spec["porosity_tolerance"]:
+        warnings.append(
+            f"porosity {porosity:.4f} misses the target {target_porosity:.4f} by "
+            f"{porosity - target_porosity:+.4f} (tolerance {spec['porosity_tolerance']:g})"
         )
+    return height, mass, bulk_density, porosity, target_porosity
+
+
+def _template_orientations(sim, scene, names):
+    """Each clump's orientation in its template's frame, which rebuilds it exactly (the
+    principal axes are recomputed from the template)."""
+    orientation = np.empty((len(names), 4))
+    for b in range(len(names)):
+        body_to_world = matrix_from_quaternion(sim.bodies.quaternion[b])
+        t = scene.templates[names[b]]
+        axes = scene.template_properties(t.name).principal_axes  # columns: body axes
+        orientation[b] = quaternion_from_matrix(body_to_world @ axes.T)
+    return orientation
+
+
+def generate_specimen(config, gradation, seed, progress=None):
+    """Generate one specimen; ``progress(message)`` is told each stage: the parents drawn and
+    placed as clumps, compacted by ``specimen.method`` within the stress bound, settled under
+    full friction and the holding plate, then measured."""
+    say = progress or (lambda message: None)
+    g, method, templates = _checked_request(config, gradation)
+    spec, contact = config["specimen"], config["contact"]
+    column = method == "deposit"
+    box = ShearBox(**spec["box"], wall_height=(5.0 if column else 1.5) * spec["box"]["height"])
+    ratio, warnings = _box_size_warnings(box, g)
     rng = np.random.default_rng(seed)
     volume = box.length * box.width * box.height
     target_mass = spec["dry_density"] * volume
@@ -410,59 +517,22 @@ def generate_specimen(config, gradation, seed, progress=None):
         spec["solid_density"],
         rng,
     )
-    library = available_templates(config)
-    unknown = [n for n in spec["template_names"] if n not in library]
-    if unknown:
-        raise ValueError(f"specimen.template_names: unknown {unknown}; allowed: {sorted(library)}")
-    templates = [library[n] for n in spec["template_names"]]
-
-    stiffness = contact["stiffness"]
-    first_friction = {
-        "radius_expansion": spec["growth_friction"],
-        "friction_reduction": contact["friction"],
-        "deposit": spec["deposition_friction"],
-    }[method]
+    first_friction = _starting_friction(method, spec, contact)
     say(f"placing {len(diameters)} clumps ({gradation}, seed {seed}, {method})")
-    scene, names, plate_z = _build_scene(
-        box, diameters, templates, spec, stiffness, first_friction, rng, method
+    sim, scene, walls, names, diameters = _placed(
+        box, diameters, templates, config, first_friction, rng, method, column
     )
-    walls = box.add_walls(
-        scene,
-        plate_z,
-        normal_stiffness=contact["wall_stiffness_factor"] * stiffness,
-        friction=contact["wall_friction"],
-    )
-    sim = _preparation_simulation(scene, config, 1.0 if column else spec["initial_scale"])
-    # placement is random in space: renumbered by cell, neighbours share cache lines
-    order = sim.sort_bodies_by_cell()
-    names, diameters = [names[k] for k in order], diameters[order]
     top = walls["top_plate"]
     area = box.length * box.width
     bound = 1e3 * spec["preparation_stress_kpa"]
     history = StressHistory(sim, walls, box)
     servo = PlateServo(sim, top, area, spec["compaction_velocity"], floor=box.height)
-    last_friction = first_friction
-    deposit_height = float("nan")
     if column:
-        factor = spec["deposition_gravity_factor"]
-        say(f"deposition under {factor:g} g (dt = {sim.dt:.3g} s)")
-        sim.set_gravity((0.0, 0.0, -9.81 * factor))
-        deposit_height = _deposit(sim, history, box, spec, spec["max_time"])
-        sim.set_gravity((0.0, 0.0, -9.81))
-        if deposit_height > box.height:
-            say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
-            sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
-            _press(sim, history, servo, box, bound, spec["max_time"])
-        else:
-            sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
+        last_friction = first_friction
+        deposit_height = _deposited_and_pressed(sim, history, servo, box, spec, bound, say)
     else:
-        say(
-            f"radius expansion from {spec['initial_scale']:g} x size, friction "
-            f"{first_friction:g} (dt = {sim.dt:.3g} s)"
-        )
-        sim.set_gravity((0.0, 0.0, 0.0))  # grown in place, then settled under gravity
-        last_friction = _grow(sim, history, servo, box, spec, bound, say)
-        sim.set_gravity((0.0, 0.0, -9.81))
+        deposit_height = float("nan")
+        last_friction = _grown(sim, history, servo, box, spec, bound, first_friction, say)
     say(f"prepared at t = {sim.time:.3f} s: largest stress {history.largest / 1e3:.1f} kPa")
     sim.set_friction(contact["friction"])
     final_ratio = _settle(
@@ -473,30 +543,15 @@ def generate_specimen(config, gradation, seed, progress=None):
         spec["settle_unbalanced_force_ratio"],
         spec["max_time"],
     )
-    height = min(float(sim.walls.centre[top, 2]), specimen_surface(sim))
-    solid_volume = float(np.sum(np.pi / 6.0 * diameters**3))
-    mass = sim.bodies.mass.copy()
-    bulk_density = float(mass.sum() / (box.length * box.width * height))
-    porosity = 1.0 - solid_volume / (box.length * box.width * height)
-    target_porosity = _target_porosity(spec)
-    if abs(porosity - target_porosity) > spec["porosity_tolerance"]:
-        warnings.append(
-            f"porosity {porosity:.4f} misses the target {target_porosity:.4f} by "
-            f"{porosity - target_porosity:+.4f} (tolerance {spec['porosity_tolerance']:g})"
-        )
+    height, mass, bulk_density, porosity, target_porosity = _packing_state(
+        sim, box, top, diameters, spec, warnings
+    )
     if history.largest > bound * (1 + 1e-9):
         warnings.append(
             f"the preparation stress reached {history.largest / 1e3:.1f} kPa, above "
             f"specimen.preparation_stress_kpa = {spec['preparation_stress_kpa']:g}"
         )
-
-    # the template-frame orientation rebuilds each clump exactly (principal axes recomputed)
-    orientation = np.empty((len(names), 4))
-    for b in range(len(names)):
-        body_to_world = matrix_from_quaternion(sim.bodies.quaternion[b])
-        t = scene.templates[names[b]]
-        axes = scene.template_properties(t.name).principal_axes  # columns: body axes
-        orientation[b] = quaternion_from_matrix(body_to_world @ axes.T)
+    orientation = _template_orientations(sim, scene, names)
     template_index = np.array([spec["template_names"].index(n) for n in names])
     counts = {n: int(np.sum(template_index == k)) for k, n in enumerate(spec["template_names"])}
     for w in warnings:
@@ -529,7 +584,7 @@ def generate_specimen(config, gradation, seed, progress=None):
         preparation_friction=last_friction,
         friction_lowered_during_preparation=int(last_friction < contact["friction"]),
         deposition_gravity_factor=spec["deposition_gravity_factor"] if column else 0.0,
-        generation_stiffness=stiffness,
+        generation_stiffness=contact["stiffness"],
         generation_time=sim.time,
         generation_steps=sim.step,
         generation_rebuilds=sim.n_rebuilds,
