@@ -168,86 +168,120 @@ def read_specimen(path):
 
 
 # --- runs ------------------------------------------------------------------------------------
-def run_dataset(test, specimen_path, config_slice, recorded):
-    """The time series, snapshots and metadata of a finished DirectShearTest.
+SNAPSHOT_BODY_VARIABLES = (
+    ("body_position", "clump centroid", ("snapshot", "body", "xyz"), "m"),
+    (
+        "body_quaternion",
+        "clump orientation, principal frame to world (w, x, y, z)",
+        ("snapshot", "body", "quaternion"),
+        "1",
+    ),
+    (
+        "body_displacement",
+        "clump displacement since shearing began",
+        ("snapshot", "body", "xyz"),
+        "m",
+    ),
+    (
+        "body_velocity",
+        "clump centroid velocity (leapfrog half step before the snapshot)",
+        ("snapshot", "body", "xyz"),
+        "m/s",
+    ),
+)
+SNAPSHOT_CONTACT_VARIABLES = (
+    ("contact_body1", "first body of the contact", "1", ()),
+    ("contact_body2", "second body of the contact (-1 - k: wall k)", "1", ()),
+    ("contact_point", "contact point", "m", ("xyz",)),
+    ("contact_normal", "unit normal, from body 2 towards body 1", "1", ("xyz",)),
+    ("contact_normal_force", "normal force magnitude", "N", ()),
+    ("contact_force", "total contact force on body 1", "N", ("xyz",)),
+    (
+        "contact_branch",
+        "branch vector from body 2 (or the wall point) to body 1",
+        "m",
+        ("xyz",),
+    ),
+)
+# the specimen's attributes a run file repeats, as specimen_<name>
+SPECIMEN_ATTRIBUTES = (
+    "porosity",
+    "bulk_density",
+    "coordination_number",
+    "gradation",
+    "seed",
+    "particle_count",
+    "specimen_height",
+    "preparation_method",
+    "preparation_friction",
+    "max_preparation_stress",
+    "porosity_error",
+    "mechanical_coordination_number",
+)
 
-    ``recorded`` names the columns of ``test.records``: {name: (units, long_name)}.
-    """
+
+def _record_variables(test, recorded):
+    """The time series, one variable per column of ``test.records``."""
     records = np.asarray(test.records, dtype=np.float64).reshape(-1, len(recorded))
-    data = {
+    return {
         name: variable(("record",), records[:, k], units, long_name)
         for k, (name, (units, long_name)) in enumerate(recorded.items())
     }
-    snaps = test.snapshots
-    if snaps:
-        data["snapshot_shear_strain"] = variable(
+
+
+def _snapshot_variables(snaps):
+    """Each snapshot's strain and time, its clumps' state, and its contact list (one ragged
+    array: ``snapshot_contact_count`` contacts per snapshot)."""
+    data = {
+        "snapshot_shear_strain": variable(
             ("snapshot",), [s["snapshot_shear_strain"] for s in snaps], "1", "shear strain reached"
-        )
-        data["snapshot_time"] = variable(
+        ),
+        "snapshot_time": variable(
             ("snapshot",), [s["snapshot_time"] for s in snaps], "s", "time since shearing began"
-        )
-        for name, long_name, dims, units in (
-            ("body_position", "clump centroid", ("snapshot", "body", "xyz"), "m"),
-            (
-                "body_quaternion",
-                "clump orientation, principal frame to world (w, x, y, z)",
-                ("snapshot", "body", "quaternion"),
-                "1",
-            ),
-            (
-                "body_displacement",
-                "clump displacement since shearing began",
-                ("snapshot", "body", "xyz"),
-                "m",
-            ),
-            (
-                "body_velocity",
-                "clump centroid velocity (leapfrog half step before the snapshot)",
-                ("snapshot", "body", "xyz"),
-                "m/s",
-            ),
-        ):
-            if all(name in s for s in snaps):  # a checkpoint of an older run may lack one
-                data[name] = variable(dims, np.stack([s[name] for s in snaps]), units, long_name)
-        counts = [len(s["contact_normal_force"]) for s in snaps]
-        data["snapshot_contact_count"] = variable(
-            ("snapshot",),
-            counts,
-            "1",
-            "contacts of each snapshot in the contact list",
-            sample_dimension="contact",
-        )
-        for name, long_name, units, trailing in (
-            ("contact_body1", "first body of the contact", "1", ()),
-            ("contact_body2", "second body of the contact (-1 - k: wall k)", "1", ()),
-            ("contact_point", "contact point", "m", ("xyz",)),
-            ("contact_normal", "unit normal, from body 2 towards body 1", "1", ("xyz",)),
-            ("contact_normal_force", "normal force magnitude", "N", ()),
-            ("contact_force", "total contact force on body 1", "N", ("xyz",)),
-            (
-                "contact_branch",
-                "branch vector from body 2 (or the wall point) to body 1",
-                "m",
-                ("xyz",),
-            ),
-        ):
-            values = np.concatenate([np.asarray(s[name]) for s in snaps])
-            data[name] = variable(("contact", *trailing), values, units, long_name)
-    data["layer"] = variable(
-        ("body",), test.layer, "1", "horizontal band at the end of consolidation"
+        ),
+    }
+    for name, long_name, dims, units in SNAPSHOT_BODY_VARIABLES:
+        if all(name in s for s in snaps):  # a checkpoint of an older run may lack one
+            data[name] = variable(dims, np.stack([s[name] for s in snaps]), units, long_name)
+    counts = [len(s["contact_normal_force"]) for s in snaps]
+    data["snapshot_contact_count"] = variable(
+        ("snapshot",),
+        counts,
+        "1",
+        "contacts of each snapshot in the contact list",
+        sample_dimension="contact",
     )
-    data["parent_diameter"] = variable(
-        ("body",), test.specimen.parent_diameter, "m", "diameter of the parent sphere"
-    )
-    data["template"] = variable(("body",), test.specimen.template, "1", "clump template index")
-    # the member spheres in each clump's principal frame: with the snapshots' positions and
-    # quaternions they place every sphere (figures, VTK) without the engine
+    for name, long_name, units, trailing in SNAPSHOT_CONTACT_VARIABLES:
+        values = np.concatenate([np.asarray(s[name]) for s in snaps])
+        data[name] = variable(("contact", *trailing), values, units, long_name)
+    return data
+
+
+def _clump_variables(test):
+    """Per clump and per member sphere: its band, parent and template, and the member
+    spheres in each clump's principal frame (with the snapshots' positions and quaternions
+    they place every sphere, for figures and VTK, without the engine)."""
     spheres = test.sim.spheres
-    data["sphere_body"] = variable(("sphere",), spheres.body, "1", "clump of each member sphere")
-    data["sphere_offset"] = variable(
-        ("sphere", "xyz"), spheres.offset, "m", "member sphere centre in the clump principal frame"
-    )
-    data["sphere_radius"] = variable(("sphere",), spheres.radius, "m", "member sphere radius")
+    return {
+        "layer": variable(
+            ("body",), test.layer, "1", "horizontal band at the end of consolidation"
+        ),
+        "parent_diameter": variable(
+            ("body",), test.specimen.parent_diameter, "m", "diameter of the parent sphere"
+        ),
+        "template": variable(("body",), test.specimen.template, "1", "clump template index"),
+        "sphere_body": variable(("sphere",), spheres.body, "1", "clump of each member sphere"),
+        "sphere_offset": variable(
+            ("sphere", "xyz"),
+            spheres.offset,
+            "m",
+            "member sphere centre in the clump principal frame",
+        ),
+        "sphere_radius": variable(("sphere",), spheres.radius, "m", "member sphere radius"),
+    }
+
+
+def _run_coordinates(test, snaps):
     coords = {
         "xyz": ("xyz", list(XYZ)),
         "quaternion": ("quaternion", list(QUATERNION)),
@@ -257,26 +291,16 @@ def run_dataset(test, specimen_path, config_slice, recorded):
         coords["snapshot_strain"] = variable(
             ("snapshot",), [s["snapshot_strain"] for s in snaps], "1", "requested snapshot strain"
         )
+    return coords
+
+
+def _run_attributes(test, specimen_path, config_slice):
+    """The test's conditions, consolidation, quality gates, the specimen's state and the
+    provenance."""
     specimen_attrs = {
-        f"specimen_{k}": v
-        for k, v in test.specimen.metadata.items()
-        if k
-        in (
-            "porosity",
-            "bulk_density",
-            "coordination_number",
-            "gradation",
-            "seed",
-            "particle_count",
-            "specimen_height",
-            "preparation_method",
-            "preparation_friction",
-            "max_preparation_stress",
-            "porosity_error",
-            "mechanical_coordination_number",
-        )
+        f"specimen_{k}": v for k, v in test.specimen.metadata.items() if k in SPECIMEN_ATTRIBUTES
     }
-    attrs = {
+    return {
         "title": (
             f"rockshear direct shear test, gradation {test.specimen.gradation}, "
             f"{test.normal_stress / 1e3:g} kPa, stiffness {test.stiffness:g} N/m"
@@ -301,7 +325,22 @@ def run_dataset(test, specimen_path, config_slice, recorded):
         **_attributes(specimen_attrs),
         **provenance(),
     }
+
+
+def run_dataset(test, specimen_path, config_slice, recorded):
+    """The time series, snapshots and metadata of a finished DirectShearTest.
+
+    ``recorded`` names the columns of ``test.records``: {name: (units, long_name)}.
+    """
+    snaps = test.snapshots
+    data = {
+        **_record_variables(test, recorded),
+        **(_snapshot_variables(snaps) if snaps else {}),
+        **_clump_variables(test),
+    }
     # time and shear strain label the records, so that run.sel(shear_strain=0.05,
     # method="nearest") works once an index is set (rockshear.open_run sets it)
     record_coords = [name for name in RECORD_COORDINATES if name in data]
-    return xr.Dataset(data, coords=coords, attrs=attrs).set_coords(record_coords)
+    attrs = _run_attributes(test, specimen_path, config_slice)
+    dataset = xr.Dataset(data, coords=_run_coordinates(test, snaps), attrs=attrs)
+    return dataset.set_coords(record_coords)
