@@ -111,26 +111,21 @@ def servo_updates(spheres, walls, wall_contacts, n, wall, min_contacts, steps):
         )
 
 
-class _Quiet:
-    def update(self, *args, **kwargs):
-        pass
-
-    say = warn = update
-
-
 def sheared_run(specimen_path):
     """The simulation of a shear run of the specimen at 200 kPa, k = 1e8, past its ramp."""
     from rockshear.dem.servo import MIN_CONTACTS, WALL
     from rockshear.pipeline.config import load_config
     from rockshear.protocol.direct_shear import DirectShearTest
+    from rockshear.runs import Progress
     from rockshear.store import io
 
     config = load_config(None)
     config["test"]["max_shear_strain"] = 0.004
     config["test"]["snapshot_strains"] = []
     test = DirectShearTest(io.read_specimen(specimen_path), config, 200e3, 1e8)
-    test.consolidate(_Quiet())
-    test.shear(_Quiet())
+    progress = Progress("step_stages")  # silent unless logging shows INFO
+    test.consolidate(progress)
+    test.shear(progress)
     servo = test._servo_parameters()
     return test.sim, int(servo[WALL]), servo[MIN_CONTACTS]
 
