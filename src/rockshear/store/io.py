@@ -282,6 +282,7 @@ def _clump_variables(test):
 
 
 def _run_coordinates(test, snaps):
+    """The labels of the vector components, the templates and the snapshots."""
     coords = {
         "xyz": ("xyz", list(XYZ)),
         "quaternion": ("quaternion", list(QUATERNION)),
