@@ -388,14 +388,23 @@ def sphere_sphere_forces(bodies, spheres, pairs, n_pairs, params, accumulators):
         excessive = _pair_force_chunks(*arrays, params.dt, beta, limit, n_pairs, params.chunks)
     else:
         excessive = _pair_force_loop(*arrays, params.dt, beta, limit, 0, n_pairs)
+    return finish_pair_forces(spheres, pairs, n_pairs, params, accumulators, excessive)
+
+
+@njit(cache=True, error_model="numpy")
+def finish_pair_forces(spheres, pairs, n_pairs, params, accumulators, excessive):
+    """After the pair loop: the energy the pairs dissipated, summed in pair order, and the
+    first pair whose overlap is excessive (-1: none; ``excessive`` the loop's count)."""
     accumulators[0] += ordered_sum(pairs.friction_work, n_pairs)
-    if beta > 0.0:
+    if params.viscous_damping > 0.0:
         accumulators[2] += ordered_sum(pairs.viscous_work, n_pairs)
     if excessive == 0:
         return -1
-    x, radius = arrays[0][0], arrays[0][1]
-    first, second = arrays[3][3], arrays[3][4]
-    return _first_excessive_pair(x, radius, first, second, n_pairs, limit)
+    first, second = pairs.first.view(UNSIGNED), pairs.second.view(UNSIGNED)
+    x = spheres.position.reshape(-1)
+    return _first_excessive_pair(
+        x, spheres.radius, first, second, n_pairs, params.max_overlap_ratio
+    )
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -76,15 +76,96 @@ class SimulationError(RuntimeError):
 
 
 @njit(cache=True, error_model="numpy")
-def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
-    """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
-    # member spheres follow the bodies, which Python may have moved or spun between calls
+def place_members_before_steps(bodies, spheres, params, counters, accumulators):
+    """The member spheres placed on their bodies, which Python may have moved or spun
+    between calls, and a rebuild asked for if that moved them past the skin."""
     moved = math.sqrt(place_member_spheres(bodies, spheres))
     if moved + accumulators[S.RADIUS_GROWTH] > 0.5 * params.skin:
         counters[S.NEED_REBUILD] = 1
+
+
+@njit(cache=True, error_model="numpy")
+def advance(bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps):
+    """Run up to n_steps steps; returns the number done (fewer when counters[STATUS] != OK)."""
+    place_members_before_steps(bodies, spheres, params, counters, accumulators)
     return step_loop(
         bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, n_steps
     )
+
+
+@njit(cache=True, error_model="numpy")
+def rebuild_if_asked(spheres, walls, pairs, wall_contacts, params, counters, accumulators):
+    """The neighbour lists rebuilt if the last step asked for it; False when a contact array
+    is too small (the status then says which, and STATUS_EXTRA how many are needed)."""
+    if not counters[S.NEED_REBUILD]:
+        return True
+    need_pairs, need_walls = rebuild_neighbour_lists(
+        spheres, walls, pairs, wall_contacts, counters, params
+    )
+    if need_pairs or need_walls:
+        counters[S.STATUS] = S.PAIR_CAPACITY if need_pairs else S.WALL_CAPACITY
+        counters[S.STATUS_EXTRA] = max(need_pairs, need_walls)
+        return False
+    counters[S.NEED_REBUILD] = 0
+    counters[S.REBUILDS] += 1
+    accumulators[S.RADIUS_GROWTH] = 0.0
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def flag_pair_overlap(spheres, pairs, counters, bad):
+    """The status of a step stopped by pair ``bad``'s excessive overlap: its two bodies."""
+    counters[S.STATUS] = S.EXCESSIVE_OVERLAP
+    counters[S.STATUS_INDEX] = spheres.body[pairs.first[bad]]
+    counters[S.STATUS_EXTRA] = spheres.body[pairs.second[bad]]
+    counters[S.STATUS_STEP] = counters[S.STEP]
+
+
+@njit(cache=True, error_model="numpy")
+def flag_wall_overlap(spheres, wall_contacts, counters, bad):
+    """The status of a step stopped by wall contact ``bad``: its body, and -1 - the wall."""
+    counters[S.STATUS] = S.EXCESSIVE_OVERLAP
+    counters[S.STATUS_INDEX] = spheres.body[wall_contacts.sphere[bad]]
+    counters[S.STATUS_EXTRA] = -1 - wall_contacts.wall[bad]
+    counters[S.STATUS_STEP] = counters[S.STEP]
+
+
+@njit(cache=True, error_model="numpy")
+def end_step(walls, params, counters, accumulators, largest_sq, status, body):
+    """The walls moved and the step counted; a rebuild asked for once the spheres (largest
+    squared displacement since the rebuild), the walls or the growth used up the half skin.
+    False when a body failed a guard (the status names it)."""
+    wall_travel = move_walls(walls, params.dt)
+    counters[S.STEP] += 1
+    accumulators[S.TIME] += params.dt
+    if status != S.OK:
+        counters[S.STATUS] = status
+        counters[S.STATUS_INDEX] = body
+        counters[S.STATUS_STEP] = counters[S.STEP]
+        return False
+    if math.sqrt(largest_sq) + wall_travel + accumulators[S.RADIUS_GROWTH] > 0.5 * params.skin:
+        counters[S.NEED_REBUILD] = 1
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _move_bodies(bodies, spheres, pairs, wall_contacts, params, accumulators):
+    """The body pass of one step: (largest squared displacement since the rebuild, status,
+    first failing body)."""
+    if params.single_spheres:
+        return move_single_spheres(bodies, spheres, pairs, wall_contacts, params, accumulators)
+    if params.chunks > 1:
+        return move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accumulators)
+    sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
+    translate_bodies(
+        bodies, params.dt, params.local_damping, params.gravity, params.damp_gravity, accumulators
+    )
+    rotate_bodies(
+        bodies, params.dt, params.local_damping, accumulators, params.track_sphere_orientation
+    )
+    largest_sq = place_member_spheres(bodies, spheres)
+    status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
+    return largest_sq, status, body
 
 
 @njit(cache=True, error_model="numpy")
@@ -93,71 +174,28 @@ def step_loop(
 ):
     """The steps of ``advance``, the member spheres already placed (as every step leaves
     them): kernels that run steps between their own updates of the walls call this."""
-    dt = params.dt
-    half_skin = 0.5 * params.skin
     for done in range(n_steps):
-        if counters[S.NEED_REBUILD]:
-            need_pairs, need_walls = rebuild_neighbour_lists(
-                spheres, walls, pairs, wall_contacts, counters, params
-            )
-            if need_pairs or need_walls:
-                counters[S.STATUS] = S.PAIR_CAPACITY if need_pairs else S.WALL_CAPACITY
-                counters[S.STATUS_EXTRA] = max(need_pairs, need_walls)
-                return done
-            counters[S.NEED_REBUILD] = 0
-            counters[S.REBUILDS] += 1
-            accumulators[S.RADIUS_GROWTH] = 0.0
+        if not rebuild_if_asked(
+            spheres, walls, pairs, wall_contacts, params, counters, accumulators
+        ):
+            return done
         bad = sphere_sphere_forces(
             bodies, spheres, pairs, counters[S.N_PAIRS], params, accumulators
         )
         if bad >= 0:
-            counters[S.STATUS] = S.EXCESSIVE_OVERLAP
-            counters[S.STATUS_INDEX] = spheres.body[pairs.first[bad]]
-            counters[S.STATUS_EXTRA] = spheres.body[pairs.second[bad]]
-            counters[S.STATUS_STEP] = counters[S.STEP]
+            flag_pair_overlap(spheres, pairs, counters, bad)
             return done
         bad = sphere_wall_forces(
             bodies, spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], params, accumulators
         )
         if bad >= 0:
-            counters[S.STATUS] = S.EXCESSIVE_OVERLAP
-            counters[S.STATUS_INDEX] = spheres.body[wall_contacts.sphere[bad]]
-            counters[S.STATUS_EXTRA] = -1 - wall_contacts.wall[bad]
-            counters[S.STATUS_STEP] = counters[S.STEP]
+            flag_wall_overlap(spheres, wall_contacts, counters, bad)
             return done
-        if params.single_spheres:
-            largest_sq, status, body = move_single_spheres(
-                bodies, spheres, pairs, wall_contacts, params, accumulators
-            )
-        elif params.chunks > 1:
-            largest_sq, status, body = move_clumps_in_parallel(
-                bodies, spheres, pairs, wall_contacts, params, accumulators
-            )
-        else:
-            sum_body_forces(bodies, spheres, pairs, wall_contacts, params.gravity)
-            translate_bodies(
-                bodies,
-                dt,
-                params.local_damping,
-                params.gravity,
-                params.damp_gravity,
-                accumulators,
-            )
-            rotate_bodies(
-                bodies, dt, params.local_damping, accumulators, params.track_sphere_orientation
-            )
-            largest_sq = place_member_spheres(bodies, spheres)
-            status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
-        wall_travel = move_walls(walls, dt)
-        counters[S.STEP] += 1
-        accumulators[S.TIME] += dt
-        if status != S.OK:
-            counters[S.STATUS] = status
-            counters[S.STATUS_INDEX] = body
-            counters[S.STATUS_STEP] = counters[S.STEP]
+        largest_sq, status, body = _move_bodies(
+            bodies, spheres, pairs, wall_contacts, params, accumulators
+        )
+        if not end_step(walls, params, counters, accumulators, largest_sq, status, body):
             return done + 1
-        if math.sqrt(largest_sq) + wall_travel + accumulators[S.RADIUS_GROWTH] > half_skin:
-            counters[S.NEED_REBUILD] = 1
     return n_steps
 
 
@@ -361,8 +399,16 @@ class Simulation:
     def _run(self, n_steps):
         remaining = int(n_steps)
         while remaining > 0:
-            remaining -= advance(*self._arrays(), remaining)
+            remaining -= self._advance(remaining)
             self._clear_status()
+
+    def _advance(self, n_steps):
+        return advance(*self._arrays(), n_steps)
+
+    def _servo_intervals(self, servo, state, thresholds, max_intervals):
+        from .servo import run_servo_intervals
+
+        return run_servo_intervals(*self._arrays(), servo, state, thresholds, max_intervals)
 
     def _clear_status(self):
         """Grow the contact array the loop ran out of, or raise for a tripped guard."""
@@ -380,13 +426,13 @@ class Simulation:
         (dem/servo.py: ``servo`` its parameters, ``state`` its integral, velocity and error
         sums, updated in place); returns the intervals begun. Stops early, before an
         interval, once the reference wall's travel reaches a threshold."""
-        from .servo import STEP_STATUS, run_servo_intervals
+        from .servo import STEP_STATUS
 
         with self._numba_threads():
             begun = 0
             while begun < max_intervals:
-                k, left, reason = run_servo_intervals(
-                    *self._arrays(), servo, state, thresholds, max_intervals - begun
+                k, left, reason = self._servo_intervals(
+                    servo, state, thresholds, max_intervals - begun
                 )
                 begun += k
                 if reason != STEP_STATUS:

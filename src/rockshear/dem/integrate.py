@@ -665,6 +665,16 @@ def move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accum
     squared displacement since the rebuild, status, first failing body), as
     move_single_spheres."""
     n = bodies.mass.shape[0]
+    arrays, settings = clump_pass_arrays(bodies, spheres, pairs, wall_contacts, params)
+    largest, failing = _clump_chunks(arrays, settings, n, params.chunks)
+    status, body = finish_clump_pass(bodies, params, accumulators, failing)
+    return largest, status, body
+
+
+@njit(cache=True, error_model="numpy")
+def clump_pass_arrays(bodies, spheres, pairs, wall_contacts, params):
+    """The arrays and settings of _clump_range (gather, loads, translation, rotation,
+    placement; dt, damping, gravity, orientation tracking, domain)."""
     arrays = (
         _gather_arrays(bodies, spheres),
         _load_arrays(pairs, wall_contacts),
@@ -681,10 +691,16 @@ def move_clumps_in_parallel(bodies, spheres, pairs, wall_contacts, params, accum
         params.domain_lo,
         params.domain_hi,
     )
-    largest, failing = _clump_chunks(arrays, settings, n, params.chunks)
+    return arrays, settings
+
+
+@njit(cache=True, error_model="numpy")
+def finish_clump_pass(bodies, params, accumulators, failing):
+    """After the chunks of the clump pass: the damping losses summed in body order, and
+    (status, first failing body) when ``failing`` bodies failed a guard."""
+    n = bodies.mass.shape[0]
     accumulators[1] += ordered_sum(bodies.translation_loss, n)
     accumulators[1] += ordered_sum(bodies.rotation_loss, n)
     if failing == 0:
-        return largest, S.OK, -1
-    status, body = first_failing_body(bodies, params.domain_lo, params.domain_hi)
-    return largest, status, body
+        return S.OK, -1
+    return first_failing_body(bodies, params.domain_lo, params.domain_hi)

@@ -195,43 +195,57 @@ def run_servo_intervals(
     (thresholds[0] or [1] <= t + 1e-12, or t >= thresholds[2] - 1e-12), and within one when
     a step status is set (the caller grows the contact arrays or raises, then finishes the
     interval's steps)."""
-    wall = int(servo[WALL])
-    reference, axis = int(servo[REFERENCE_WALL]), int(servo[REFERENCE_AXIS])
     steps = int(servo[INTERVAL_STEPS])
-    interval = steps * params.dt
-    target = servo[TARGET]
-    floor = floor_stiffness(spheres, walls, wall, servo[MIN_CONTACTS])  # fixed over the call
+    floor = floor_stiffness(
+        spheres, walls, int(servo[WALL]), servo[MIN_CONTACTS]
+    )  # fixed over the call
     for k in range(max_intervals):
-        travel = walls.centre[reference, axis] - servo[ORIGIN]
-        if (
-            (thresholds[0] <= travel + 1e-12)
-            | (thresholds[1] <= travel + 1e-12)
-            | (travel >= thresholds[2] - 1e-12)
+        if not servo_update(
+            spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor
         ):
             return k, 0, REACHED_THRESHOLD
-        area = servo[LENGTH] * (servo[WIDTH] - travel)
-        error = walls.force[wall, 2] / area - target
-        integral = state[INTEGRAL] + error * interval
-        velocity = _clipped_velocity(
-            touching_stiffness(spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], wall),
-            floor,
-            area,
-            error + integral / servo[INTEGRAL_TIME],
-            interval,
-            servo[GAIN],
-            servo[MAX_VELOCITY],
-        )
-        if abs(velocity) < servo[MAX_VELOCITY]:
-            state[INTEGRAL] = integral
-        state[VELOCITY] = velocity
-        walls.velocity[wall, 2] = velocity
-        relative = error / target
-        state[ERROR_COUNT] += 1.0
-        state[ERROR_SUM] += relative
-        state[ERROR_SQUARES] += relative * relative
         done = step_loop(
             bodies, spheres, walls, pairs, wall_contacts, params, counters, accumulators, steps
         )
         if done < steps:
             return k + 1, steps - done, STEP_STATUS
     return max_intervals, 0, RAN_ALL
+
+
+@njit(cache=True, error_model="numpy")
+def servo_update(spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor):
+    """The servo wall's velocity for the next interval, and the error's statistics; False,
+    and nothing set, once the reference travel reached a threshold. ``floor`` is
+    floor_stiffness, fixed over a call into numba."""
+    wall = int(servo[WALL])
+    reference, axis = int(servo[REFERENCE_WALL]), int(servo[REFERENCE_AXIS])
+    interval = int(servo[INTERVAL_STEPS]) * params.dt
+    target = servo[TARGET]
+    travel = walls.centre[reference, axis] - servo[ORIGIN]
+    if (
+        (thresholds[0] <= travel + 1e-12)
+        | (thresholds[1] <= travel + 1e-12)
+        | (travel >= thresholds[2] - 1e-12)
+    ):
+        return False
+    area = servo[LENGTH] * (servo[WIDTH] - travel)
+    error = walls.force[wall, 2] / area - target
+    integral = state[INTEGRAL] + error * interval
+    velocity = _clipped_velocity(
+        touching_stiffness(spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], wall),
+        floor,
+        area,
+        error + integral / servo[INTEGRAL_TIME],
+        interval,
+        servo[GAIN],
+        servo[MAX_VELOCITY],
+    )
+    if abs(velocity) < servo[MAX_VELOCITY]:
+        state[INTEGRAL] = integral
+    state[VELOCITY] = velocity
+    walls.velocity[wall, 2] = velocity
+    relative = error / target
+    state[ERROR_COUNT] += 1.0
+    state[ERROR_SUM] += relative
+    state[ERROR_SQUARES] += relative * relative
+    return True
