@@ -2,6 +2,7 @@
 Python interval by interval: the same bits, on the tiny specimen, through records,
 snapshots and a resume from a checkpoint."""
 
+import numba
 import numpy as np
 import pytest
 
@@ -20,8 +21,9 @@ class Quiet:
         pass
 
 
-def sheared(specimen_file, in_engine, checkpoint=None, max_strain=0.03):
+def sheared(specimen_file, in_engine, checkpoint=None, max_strain=0.03, threads=1):
     config = tiny_config(max_shear_strain=max_strain)
+    config["engine"]["threads"] = threads
     test = DirectShearTest(
         io.read_specimen(specimen_file), config, NORMAL_STRESS_KPA * 1e3, STIFFNESS
     )
@@ -80,6 +82,17 @@ def test_servo_in_the_engine_gives_the_python_loops_bits(tiny_specimen_file):
     assert len(in_engine.records) == 16 and len(in_engine.snapshots) == 3
     assert in_engine.state["servo_error_sums"][0] > 1000  # the servo ran, in the engine
     assert_same_bits(outcome(python_loop), outcome(in_engine))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba runs on one thread here")
+def test_a_run_on_a_team_of_two_threads_gives_one_threads_bits(tiny_specimen_file):
+    """Consolidation, the ramp stepped from Python and the servo intervals in numba, all on
+    the team of dem/team.py: records, snapshots and the servo's state as on one thread."""
+    one = sheared(tiny_specimen_file, in_engine=True)
+    two = sheared(tiny_specimen_file, in_engine=True, threads=2)
+    assert two.sim._stepped_by_team()
+    assert_same_bits(outcome(one), outcome(two))
 
 
 @pytest.mark.slow

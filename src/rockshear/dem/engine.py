@@ -402,12 +402,25 @@ class Simulation:
             remaining -= self._advance(remaining)
             self._clear_status()
 
+    def _stepped_by_team(self):
+        """Clump scenes on several threads step as a team (dem/team.py), one call at a time;
+        single spheres keep the fork-and-join kernels."""
+        return self.params.chunks > 1 and not self.params.single_spheres
+
     def _advance(self, n_steps):
+        if self._stepped_by_team():
+            from .team import advance_together
+
+            return advance_together(self._arrays(), n_steps)
         return advance(*self._arrays(), n_steps)
 
     def _servo_intervals(self, servo, state, thresholds, max_intervals):
         from .servo import run_servo_intervals
 
+        if self._stepped_by_team():
+            from .team import servo_intervals_together
+
+            return servo_intervals_together(self._arrays(), servo, state, thresholds, max_intervals)
         return run_servo_intervals(*self._arrays(), servo, state, thresholds, max_intervals)
 
     def _clear_status(self):
