@@ -80,15 +80,17 @@ def main():
     p.add_argument("--threads", type=int, nargs="+", default=[1])
     p.add_argument("--label", default="")
     p.add_argument("--safety", type=float, default=None, help="engine.time_step_safety")
+    p.add_argument(
+        "--no-warm-up", action="store_true", help="numba's cache is already warm: no first run"
+    )
     args = p.parse_args()
     new = not CSV.exists()
     with tempfile.TemporaryDirectory() as tmp, CSV.open("a", newline="") as f:
         writer = csv.DictWriter(f, FIELDS)
         if new:
             writer.writeheader()
-        one_run(
-            args.specimen, args.strain, max(args.threads), Path(tmp), args.safety
-        )  # warm the cache
+        if not args.no_warm_up:  # compile or load numba's cache outside the timing
+            one_run(args.specimen, args.strain, max(args.threads), Path(tmp), args.safety)
         for threads in args.threads:
             load = os.getloadavg()[0]
             runs = [
