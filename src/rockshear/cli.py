@@ -115,7 +115,7 @@ def build_parser():
         command.add_argument(
             "--threads",
             type=_positive_int,
-            help="numba threads (same results for any count; default engine.threads, bench 1)",
+            help="threads (same results for any count; default engine.threads, bench 1)",
         )
     export = sub.add_parser("export-vtk", help="write a run's snapshots as a ParaView series")
     export.add_argument("run", help="run netCDF file")
@@ -149,7 +149,7 @@ def build_parser():
         "--config", help="the campaign's config YAML (the calibration gradation; default C)"
     )
     makespan.add_argument(
-        "--threads-per-job", type=_positive_int, default=1, help="numba threads per job"
+        "--threads-per-job", type=_positive_int, default=1, help="threads per job"
     )
     makespan.add_argument(
         "--parallel-efficiency",

@@ -14,12 +14,12 @@ A scene of single spheres (each body one sphere at its centroid) runs 4-6 as one
 ``move_single_spheres``, with the same arithmetic in the same order (bit-identical, tested).
 
 With ``threads`` > 1 the pair loop (2) and the body passes and guards (4-6) run in
-contiguous chunks of contacts or bodies on numba threads (``parallel=True`` kernels whose
-chunks are the serial, vectorised loops); the wall contacts, the rebuild and the
-reductions stay serial (entering and leaving a parallel region costs about 4 us, what
-splitting the study's wall contacts would save: docs/engine.md). The serial kernels are
-untouched at ``threads=1``, and any chunking gives the same bits
-(tests/dem/test_threads.py).
+contiguous chunks of contacts or bodies, each chunk the serial, vectorised loop. Clump scenes
+step as a team (dem/team.py: Python threads running one kernel per call, meeting at
+barriers between the stages, the wall loop on thread 0 beside its share of pairs);
+single-sphere scenes on numba threads (``parallel=True`` kernels over the chunks). The
+rebuild and the reductions stay serial. The serial kernels are untouched at ``threads=1``,
+and any chunking gives the same bits (tests/dem/test_threads.py).
 
 Kernels are compiled with ``error_model="numpy"``: a division by zero gives inf/nan, which
 the non-finite guard reports, so no Python-style check runs on every division. The hot loops
@@ -266,8 +266,9 @@ class Simulation:
     ``max_overlap_ratio`` the guard on overlap / smaller radius, ``track_sphere_orientation``
     whether single spheres' quaternions are advanced (PFC's orientation tracking, off by
     default: a sphere's orientation enters no force; clumps are always tracked), ``threads``
-    the numba threads of the pair loop, the gather and the body passes (at most
-    NUMBA_NUM_THREADS; 1 runs the serial kernels). Each contact writes rows of its own and
+    the threads of the pair loop, the gather and the body passes (at most
+    NUMBA_NUM_THREADS; 1 runs the serial kernels; clump scenes step as a team of Python
+    threads, dem/team.py). Each contact writes rows of its own and
     each body sums its rows in a fixed order, so any thread count gives the same bits.
     """
 

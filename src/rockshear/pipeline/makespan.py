@@ -261,7 +261,7 @@ def critical_path(jobs, overhead=0.0):
 
 
 def threaded(jobs, threads, efficiency=DEFAULT_PARALLEL_EFFICIENCY):
-    """The jobs as they run with ``threads`` numba threads each (see the module doc): a
+    """The jobs as they run with ``threads`` threads each (see the module doc): a
     simulation job's time over 1 + (threads - 1) * efficiency, the others unchanged."""
     if threads < 1:
         raise ValueError(f"threads must be at least 1, got {threads}")

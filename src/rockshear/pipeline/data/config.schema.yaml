@@ -140,7 +140,7 @@ properties:
       soft_contact_stiffness: {type: number, exclusiveMinimum: 0, default: 1.0e8, description: "N/m: the stiffest runs that take soft_contact_time_step_safety"}
       dt: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "s; null = automatic"}
       threads:
-        description: numba threads per run (pair loop, gather, body passes; the same bits for any count). A runtime setting, it reruns nothing; Snakemake gives each job this many cores
+        description: threads per run (pair loop, gather, body passes; the same bits for any count). A runtime setting, it reruns nothing; Snakemake gives each job this many cores
         type: integer
         minimum: 1
         default: 1
