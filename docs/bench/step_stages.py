@@ -1,14 +1,15 @@
 """Where a step's time goes, on 1 and 2 numba threads: each stage of the step loop timed
 alone on the bench packing (``rockshear bench``'s cached packing, bodies ordered by cell,
-the upper box moving).
+the upper box moving). The whole step on two threads is timed as clump scenes step (a team
+of threads, dem/team.py) and with the fork-and-join kernels.
 
     python docs/bench/step_stages.py --parents 700 --steps 2000 --rounds 8
     python docs/bench/step_stages.py --specimen results/specimens/A/seed1.nc
 
 With ``--specimen`` the stages are timed on a shear run's state instead: the specimen
 consolidated at 200 kPa (k = 1e8 N/m) and sheared past the start-up ramp, as a campaign run
-is, and two more stages are timed: the guards' pass over the bodies and the servo's update
-(both serial, every step).
+is, and more stages are timed: the guards' pass over the bodies and the servo's update
+(both serial, every step), and whole steps with the servo inside numba, as the run steps.
 
 Stages: the sphere-sphere pair loop (the serial kernel, the parallel kernel on one chunk and
 one thread, and on two chunks and two threads), the sphere-wall loop (serial in every case),
@@ -112,8 +113,8 @@ def servo_updates(spheres, walls, wall_contacts, n, wall, min_contacts, steps):
 
 
 def sheared_run(specimen_path):
-    """The simulation of a shear run of the specimen at 200 kPa, k = 1e8, past its ramp."""
-    from rockshear.dem.servo import MIN_CONTACTS, WALL
+    """The simulation of a shear run of the specimen at 200 kPa, k = 1e8, past its ramp,
+    and its servo's parameters."""
     from rockshear.pipeline.config import load_config
     from rockshear.protocol.direct_shear import DirectShearTest
     from rockshear.runs import Progress
@@ -126,19 +127,42 @@ def sheared_run(specimen_path):
     progress = Progress("step_stages")  # silent unless logging shows INFO
     test.consolidate(progress)
     test.shear(progress)
-    servo = test._servo_parameters()
-    return test.sim, int(servo[WALL]), servo[MIN_CONTACTS]
+    return test.sim, test._servo_parameters()
 
 
-def run_stage_calls(sim, wall, min_contacts):
-    """The stages only a shear run has: the guards and the servo update."""
+def run_stage_calls(sim, servo):
+    """The stages only a shear run has: the guards, the servo update, and whole steps with
+    the servo inside numba (``Simulation.run_servo``, the run's own loop)."""
+    from rockshear.dem.servo import MIN_CONTACTS, WALL
+
+    wall, min_contacts = int(servo[WALL]), servo[MIN_CONTACTS]
     n_walls = int(sim.counters[S.N_WALL_PAIRS])
     lo, hi = sim.params.domain_lo, sim.params.domain_hi
     wall_args = (sim.spheres, sim.walls, sim.wall_contacts, n_walls, wall, min_contacts)
     return {
         "guards (first_failing_body)": (1, lambda k: guards(sim.bodies, lo, hi, k)),
         "servo update": (1, lambda k: servo_updates(*wall_args, k)),
+        "servo steps, 1 thread": (1, servo_steps(sim, servo, 1)),
+        "servo steps, 2 threads": (2, servo_steps(sim, servo, 2)),
+        "servo steps, 2 threads, fork-and-join kernels": (2, servo_steps(sim, servo, 2, False)),
     }
+
+
+def servo_steps(sim, servo, threads, team=True):
+    """k servo intervals of one step each, as a run's shearing takes them."""
+    no_threshold = np.ones(3)
+
+    def run(k):
+        sim.params = sim.params._replace(chunks=threads)
+        sim.threads = threads
+        if not team:
+            sim._stepped_by_team = lambda: False
+        try:
+            sim.run_servo(servo, np.zeros(5), no_threshold, k)
+        finally:
+            sim.__dict__.pop("_stepped_by_team", None)
+
+    return run
 
 
 def stage_calls(sim, steps):
@@ -150,10 +174,16 @@ def stage_calls(sim, steps):
     body_args = (sim.bodies, sim.spheres, sim.pairs, sim.wall_contacts)
     wall_args = (sim.bodies, sim.spheres, sim.walls, sim.wall_contacts, n_walls)
 
-    def whole_step(params):
+    def whole_step(params, team=True):
         def run(k):
             sim.params = params
-            sim.run(k)
+            sim.threads = params.chunks
+            if not team:  # the fork-and-join kernels, as clump scenes stepped before dem/team.py
+                sim._stepped_by_team = lambda: False
+            try:
+                sim.run(k)
+            finally:
+                sim.__dict__.pop("_stepped_by_team", None)
 
         return run
 
@@ -175,6 +205,7 @@ def stage_calls(sim, steps):
         ),
         "step, 1 thread": (1, whole_step(one)),
         "step, 2 threads": (2, whole_step(two)),
+        "step, 2 threads, fork-and-join kernels": (2, whole_step(two, team=False)),
     }
 
 
@@ -205,8 +236,8 @@ def main():
     args = parser.parse_args()
     load = os.getloadavg()[0]
     if args.specimen:
-        sim, wall, min_contacts = sheared_run(args.specimen)
-        extra = run_stage_calls(sim, wall, min_contacts)
+        sim, servo = sheared_run(args.specimen)
+        extra = run_stage_calls(sim, servo)
         size = "/".join(args.specimen.with_suffix("").parts[-2:])  # e.g. A/seed1
     else:
         sim, extra = sheared_packing("clumps", lambda *a: None, args.parents, 2, "cell"), None
