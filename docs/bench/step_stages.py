@@ -156,7 +156,7 @@ def servo_steps(sim, servo, threads, team=True):
         sim.params = sim.params._replace(chunks=threads)
         sim.threads = threads
         if not team:
-            sim._stepped_by_team = lambda: False
+            sim._stepped_by_team = lambda *_: False
         try:
             sim.run_servo(servo, np.zeros(5), no_threshold, k)
         finally:
@@ -179,7 +179,7 @@ def stage_calls(sim, steps):
             sim.params = params
             sim.threads = params.chunks
             if not team:  # the fork-and-join kernels, as clump scenes stepped before dem/team.py
-                sim._stepped_by_team = lambda: False
+                sim._stepped_by_team = lambda *_: False
             try:
                 sim.run(k)
             finally:

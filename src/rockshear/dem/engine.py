@@ -70,6 +70,11 @@ from .neighbours import rebuild_neighbour_lists
 from .ordering import cell_order, renumber_bodies
 from .timestep import STABILITY_BOUND, critical_time_step
 
+# a team costs about 0.2 ms to start and end a call (2 threads, 2-vCPU host): calls of one
+# step, as the consolidation's servo takes them from Python, ran 2 times slower as a team
+# than with the fork-and-join kernels, and calls of 10 steps as fast (docs/benchmarks.md)
+TEAM_MIN_STEPS = 64
+
 
 class SimulationError(RuntimeError):
     """A guard of the step loop tripped: the message names the step, the body and the cause."""
@@ -403,22 +408,25 @@ class Simulation:
             remaining -= self._advance(remaining)
             self._clear_status()
 
-    def _stepped_by_team(self):
-        """Clump scenes on several threads step as a team (dem/team.py), one call at a time;
-        single spheres keep the fork-and-join kernels."""
-        return self.params.chunks > 1 and not self.params.single_spheres
+    def _stepped_by_team(self, n_steps=TEAM_MIN_STEPS):
+        """Clump scenes on several threads step as a team (dem/team.py) in calls of at least
+        TEAM_MIN_STEPS steps; shorter calls, and single spheres, take the fork-and-join
+        kernels (the same bits)."""
+        return (
+            self.params.chunks > 1 and not self.params.single_spheres and n_steps >= TEAM_MIN_STEPS
+        )
 
     def _advance(self, n_steps):
-        if self._stepped_by_team():
+        if self._stepped_by_team(n_steps):
             from .team import advance_together
 
             return advance_together(self._arrays(), n_steps)
         return advance(*self._arrays(), n_steps)
 
     def _servo_intervals(self, servo, state, thresholds, max_intervals):
-        from .servo import run_servo_intervals
+        from .servo import INTERVAL_STEPS, run_servo_intervals
 
-        if self._stepped_by_team():
+        if self._stepped_by_team(max_intervals * int(servo[INTERVAL_STEPS])):
             from .team import servo_intervals_together
 
             return servo_intervals_together(self._arrays(), servo, state, thresholds, max_intervals)
