@@ -64,14 +64,19 @@ EXCESSIVE, FAILING, WALL_BAD, PER_THREAD = 0, 1, 2, 16
 SPINS_BEFORE_YIELD = 1 << 14
 
 
+def _element_pointer(context, builder, signature, args):
+    """The address of array[index], for an intrinsic whose first two arguments they are."""
+    ary = context.make_array(signature.args[0])(context, builder, args[0])
+    return cgutils.get_item_pointer(context, builder, signature.args[0], ary, [args[1]])
+
+
 @intrinsic
 def _atomic_add(typingctx, array, index, value):
     """array[index] += value atomically (sequentially consistent); returns the old value."""
     sig = types.int64(array, types.intp, types.int64)
 
     def codegen(context, builder, signature, args):
-        ary = context.make_array(signature.args[0])(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, signature.args[0], ary, [args[1]])
+        ptr = _element_pointer(context, builder, signature, args)
         return builder.atomic_rmw("add", ptr, args[2], "seq_cst")
 
     return sig, codegen
@@ -83,8 +88,7 @@ def _load_acquire(typingctx, array, index):
     sig = types.int64(array, types.intp)
 
     def codegen(context, builder, signature, args):
-        ary = context.make_array(signature.args[0])(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, signature.args[0], ary, [args[1]])
+        ptr = _element_pointer(context, builder, signature, args)
         return builder.load_atomic(ptr, "acquire", 8)
 
     return sig, codegen
@@ -96,8 +100,7 @@ def _store_release(typingctx, array, index, value):
     sig = types.void(array, types.intp, types.int64)
 
     def codegen(context, builder, signature, args):
-        ary = context.make_array(signature.args[0])(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, signature.args[0], ary, [args[1]])
+        ptr = _element_pointer(context, builder, signature, args)
         builder.store_atomic(args[2], ptr, "release", 8)
         return context.get_dummy_value()
 
@@ -149,25 +152,13 @@ def _pair_chunk(n_pairs, n_wall_contacts, n_threads, t):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _start_of_step(
-    spheres,
-    walls,
-    pairs,
-    wall_contacts,
-    params,
-    counters,
-    accumulators,
-    run,
-    servo,
-    state,
-    thresholds,
-    floor,
-    result,
-):
+def _start_of_step(scene, call, run, floor, result):
     """Thread 0 before a step: a new servo interval when the last one is done, then the
     rebuild. run = [intervals begun, steps done in this interval, steps per interval,
     intervals at most, servo on]. False when the call ends (result = intervals begun,
     steps done in the last one, reason)."""
+    _, spheres, walls, pairs, wall_contacts, params, counters, accumulators = scene
+    _, servo, state, thresholds = call
     if run[1] == run[2]:
         if run[0] == run[3]:
             result[0], result[1], result[2] = run[0], run[1], RAN_ALL
@@ -186,21 +177,12 @@ def _start_of_step(
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _add_contact_energies(
-    spheres,
-    pairs,
-    wall_contacts,
-    params,
-    counters,
-    accumulators,
-    wall_energy,
-    per_thread,
-    run,
-    result,
-):
+def _add_contact_energies(scene, team, wall_energy, run):
     """Thread 0 after the loads: the pairs' and then the walls' dissipation added, as the
     serial step adds them, and the overlap guards. False when an overlap stopped the step
     (result set; the step is not counted)."""
+    _, spheres, _, pairs, wall_contacts, params, counters, accumulators = scene
+    _, per_thread, _, result = team
     excessive = 0
     for q in range(params.chunks):
         excessive += per_thread[q * PER_THREAD + EXCESSIVE]
@@ -220,9 +202,11 @@ def _add_contact_energies(
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _count_step(bodies, walls, params, counters, accumulators, per_thread, largest, run, result):
+def _count_step(scene, team, run):
     """Thread 0 after the clump pass: the losses summed, the guards, the walls moved, the
     step counted. False when a body failed a guard (result set)."""
+    bodies, _, walls, _, _, params, counters, accumulators = scene
+    _, per_thread, largest, result = team
     failing, largest_sq = 0, 0.0
     for q in range(params.chunks):
         failing += per_thread[q * PER_THREAD + FAILING]
@@ -236,158 +220,124 @@ def _count_step(bodies, walls, params, counters, accumulators, per_thread, large
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def team_steps(
-    t,
-    bodies,
-    spheres,
-    walls,
-    pairs,
-    wall_contacts,
-    params,
-    counters,
-    accumulators,
-    plan,
-    servo,
-    state,
-    thresholds,
-    sync,
-    per_thread,
-    largest,
-    result,
-):
-    """Thread t of params.chunks: steps until thread 0 ends the call. plan = [steps per
-    interval, intervals at most, servo on (1) or off (0)]; result = [intervals begun, steps
-    done in the last one, reason] (servo.py's reasons)."""
-    n_threads = params.chunks
+def _loads(t, scene, team, pair_arrays, wall_energy):
+    """Thread t's chunk of the pair loop; thread 0 also runs the wall loop, its energies
+    kept apart to be added in the serial order."""
+    bodies, spheres, walls, _, wall_contacts, params, counters, _ = scene
+    _, per_thread, _, _ = team
     dt, beta, limit = params.dt, params.viscous_damping, params.max_overlap_ratio
+    n_walls = counters[S.N_WALL_PAIRS]
+    lo, hi = _pair_chunk(counters[S.N_PAIRS], n_walls, params.chunks, t)
+    per_thread[t * PER_THREAD + EXCESSIVE] = _pair_force_loop(*pair_arrays, dt, beta, limit, lo, hi)
+    if t == 0:
+        wall_energy[0], wall_energy[2] = 0.0, 0.0
+        per_thread[WALL_BAD] = sphere_wall_forces(
+            bodies, spheres, walls, wall_contacts, n_walls, params, wall_energy
+        )
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _an_overlap_stops(params, per_thread):
+    """Whether any chunk of pairs or the wall loop found an excessive overlap (every thread
+    reads the same words, so every thread gets the same answer)."""
+    stop = per_thread[WALL_BAD] >= 0
+    for q in range(params.chunks):
+        stop |= per_thread[q * PER_THREAD + EXCESSIVE] > 0
+    return stop
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def team_steps(t, scene, call, team):
+    """Thread t of params.chunks: steps until thread 0 ends the call. scene = the
+    Simulation's arrays (bodies, spheres, walls, pairs, wall contacts, params, counters,
+    accumulators); call = (plan, servo, servo state, thresholds), plan = [steps per
+    interval, intervals at most, servo on (1) or off (0)]; team = (barrier words,
+    per-thread words, largest displacements, result), result = [intervals begun, steps
+    done in the last one, reason] (servo.py's reasons)."""
+    bodies, spheres, walls, pairs, wall_contacts, params, _, _ = scene
+    plan, servo = call[0], call[1]
+    sync, per_thread, largest, _ = team
+    n_threads = params.chunks
     pair_arrays = pair_loop_arrays(bodies, spheres, pairs)
     clump_arrays, settings = clump_pass_arrays(bodies, spheres, pairs, wall_contacts, params)
     n_bodies = bodies.mass.shape[0]
     body_lo, body_hi = chunk_start(n_bodies, n_threads, t), chunk_start(n_bodies, n_threads, t + 1)
     run = np.array([0, plan[0], plan[0], plan[1], plan[2]], np.int64)
-    floor = (
-        floor_stiffness(spheres, walls, int(servo[WALL]), servo[MIN_CONTACTS]) if plan[2] else 0.0
-    )
+    floor = 0.0
+    if plan[2]:
+        floor = floor_stiffness(spheres, walls, int(servo[WALL]), servo[MIN_CONTACTS])
     wall_energy = np.zeros(S.N_ACCUMULATORS)
-    mine = t * PER_THREAD
     sense = 0
     while True:
-        if t == 0 and not _start_of_step(
-            spheres,
-            walls,
-            pairs,
-            wall_contacts,
-            params,
-            counters,
-            accumulators,
-            run,
-            servo,
-            state,
-            thresholds,
-            floor,
-            result,
-        ):
+        if t == 0 and not _start_of_step(scene, call, run, floor, team[3]):
             _store_release(sync, STOP, 1)
         sense = barrier(sync, n_threads, sense)
         if sense < 0 or _load_acquire(sync, STOP):
             return
-        n_pairs, n_walls = counters[S.N_PAIRS], counters[S.N_WALL_PAIRS]
-        lo, hi = _pair_chunk(n_pairs, n_walls, n_threads, t)
-        per_thread[mine + EXCESSIVE] = _pair_force_loop(*pair_arrays, dt, beta, limit, lo, hi)
-        if t == 0:
-            wall_energy[0], wall_energy[2] = 0.0, 0.0
-            per_thread[WALL_BAD] = sphere_wall_forces(
-                bodies, spheres, walls, wall_contacts, n_walls, params, wall_energy
-            )
+        _loads(t, scene, team, pair_arrays, wall_energy)
         sense = barrier(sync, n_threads, sense)
         if sense < 0:
             return
-        stop = per_thread[WALL_BAD] >= 0
-        for q in range(n_threads):
-            stop |= per_thread[q * PER_THREAD + EXCESSIVE] > 0
-        if stop:  # every thread reads the same words, so every thread stops here
+        if _an_overlap_stops(params, per_thread):
             if t == 0:
-                _add_contact_energies(
-                    spheres,
-                    pairs,
-                    wall_contacts,
-                    params,
-                    counters,
-                    accumulators,
-                    wall_energy,
-                    per_thread,
-                    run,
-                    result,
-                )
+                _add_contact_energies(scene, team, wall_energy, run)
             return
-        largest[mine], per_thread[mine + FAILING] = _clump_range(
+        largest[t * PER_THREAD], per_thread[t * PER_THREAD + FAILING] = _clump_range(
             clump_arrays, settings, body_lo, body_hi
         )
         sense = barrier(sync, n_threads, sense)
         if sense < 0:
             return
         if t == 0:
-            _add_contact_energies(
-                spheres,
-                pairs,
-                wall_contacts,
-                params,
-                counters,
-                accumulators,
-                wall_energy,
-                per_thread,
-                run,
-                result,
-            )
-            if not _count_step(
-                bodies, walls, params, counters, accumulators, per_thread, largest, run, result
-            ):
+            _add_contact_energies(scene, team, wall_energy, run)
+            if not _count_step(scene, team, run):
                 _store_release(sync, STOP, 1)
 
 
-_POOL = None
+_POOL = {"executor": None, "threads": 0}
 _POOL_LOCK = threading.Lock()
 
 
 def _pool(workers):
     """A process-wide pool of at least ``workers`` threads (started once, then reused)."""
-    global _POOL
     with _POOL_LOCK:
-        if _POOL is None or _POOL._max_workers < workers:
-            _POOL = concurrent.futures.ThreadPoolExecutor(
+        if _POOL["threads"] < workers:
+            _POOL["executor"] = concurrent.futures.ThreadPoolExecutor(
                 workers, thread_name_prefix="rockshear-team"
             )
-        return _POOL
+            _POOL["threads"] = workers
+        return _POOL["executor"]
 
 
-def _member(t, arrays, shared):
+def _member(t, scene, call, team):
     """Thread t > 0 of a team; a failure aborts the others' barriers."""
     try:
-        team_steps(t, *arrays, *shared)
+        team_steps(t, scene, call, team)
     except BaseException:
-        shared[4][ABORT] = 1
+        team[0][ABORT] = 1
         raise
 
 
-def _run_team(arrays, plan, servo, state, thresholds):
+def _run_team(scene, call):
     """team_steps on params.chunks threads, this one as thread 0; returns its result."""
-    n_threads = arrays[5].chunks
-    sync = np.zeros(N_SYNC, np.int64)
-    per_thread = np.zeros(n_threads * PER_THREAD, np.int64)
-    largest = np.zeros(n_threads * PER_THREAD)
-    result = np.zeros(3, np.int64)
-    shared = (plan, servo, state, thresholds, sync, per_thread, largest, result)
+    n_threads = scene[5].chunks
+    team = (
+        np.zeros(N_SYNC, np.int64),
+        np.zeros(n_threads * PER_THREAD, np.int64),
+        np.zeros(n_threads * PER_THREAD),
+        np.zeros(3, np.int64),
+    )
     pool = _pool(n_threads - 1)
-    others = [pool.submit(_member, t, arrays, shared) for t in range(1, n_threads)]
+    others = [pool.submit(_member, t, scene, call, team) for t in range(1, n_threads)]
     try:
-        team_steps(0, *arrays, *shared)
+        team_steps(0, scene, call, team)
     except BaseException:
-        sync[ABORT] = 1
+        team[0][ABORT] = 1
         raise
     finally:
         for other in others:
             other.result()
-    return result
+    return team[3]
 
 
 def advance_together(arrays, n_steps):
@@ -395,7 +345,7 @@ def advance_together(arrays, n_steps):
     bodies, spheres, _, _, _, params, counters, accumulators = arrays
     place_members_before_steps(bodies, spheres, params, counters, accumulators)
     plan = np.array([n_steps, 1, 0], np.int64)
-    result = _run_team(arrays, plan, np.zeros(N_PARAMETERS), np.zeros(N_STATE), np.zeros(3))
+    result = _run_team(arrays, (plan, np.zeros(N_PARAMETERS), np.zeros(N_STATE), np.zeros(3)))
     return int(result[1])
 
 
@@ -404,6 +354,6 @@ def servo_intervals_together(arrays, servo, state, thresholds, max_intervals):
     left undone, reason)."""
     steps = int(servo[INTERVAL_STEPS])
     plan = np.array([steps, max_intervals, 1], np.int64)
-    result = _run_team(arrays, plan, servo, state, thresholds)
+    result = _run_team(arrays, (plan, servo, state, thresholds))
     begun, done, reason = (int(v) for v in result)
     return begun, (steps - done if reason == STEP_STATUS else 0), reason
