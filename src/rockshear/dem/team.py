@@ -19,6 +19,9 @@ they do not depend on numba's threading layer, whose scheduler may run two itera
 a parallel loop on one thread (a spin barrier would then wait forever). A waiting thread
 spins, then yields its core to the scheduler, so an oversubscribed machine slows down
 instead of stalling.
+
+Starting and ending a team costs about 0.2 ms a call on a 2-vCPU host, so Simulation gives
+it only calls of at least engine.TEAM_MIN_STEPS steps (docs/benchmarks.md).
 """
 
 import concurrent.futures
