@@ -51,7 +51,7 @@ from rockshear.dem.integrate import (  # noqa: E402
     sum_body_forces,
     translate_bodies,
 )
-from rockshear.dem.servo import servo_velocity  # noqa: E402
+from rockshear.dem.servo import N_STATE, servo_velocity  # noqa: E402
 from rockshear.store.provenance import git_commit  # noqa: E402
 
 CSV = Path(__file__).resolve().parent / "step_stages.csv"
@@ -158,7 +158,7 @@ def servo_steps(sim, servo, threads, team=True):
         if not team:
             sim._stepped_by_team = lambda *_: False
         try:
-            sim.run_servo(servo, np.zeros(5), no_threshold, k)
+            sim.run_servo(servo, np.zeros(N_STATE), no_threshold, k)
         finally:
             sim.__dict__.pop("_stepped_by_team", None)
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from rockshear.dem import state as S
+from rockshear.dem.engine import Simulation
 from rockshear.dem.servo import numpy_order_sum
 from rockshear.protocol import measurements as M
 from rockshear.protocol.direct_shear import DirectShearTest, Interrupted
@@ -75,6 +76,20 @@ def test_plate_stiffness_is_the_sum_over_its_touching_contacts(tiny_specimen_fil
     assert M.wall_contact_stiffness(sim, top) == np.sum(k_p * k_w / (k_p + k_w))
 
 
+def test_consolidation_and_the_ramp_are_stepped_inside_numba(tiny_specimen_file, monkeypatch):
+    """No step is taken from Python: the consolidation's servo and the box's start-up ramp
+    run in numba's servo intervals like the rest of shearing."""
+    steps_from_python = []
+    run = Simulation.run
+    monkeypatch.setattr(
+        Simulation, "run", lambda sim, n: steps_from_python.append(n) or run(sim, n)
+    )
+    test = sheared(tiny_specimen_file, in_engine=True, max_strain=0.004)
+    assert test.state["consolidation"]["consolidation_time"] > 0
+    assert test.shear_displacement >= 0.004 * test.box.width - 1e-12
+    assert steps_from_python == []
+
+
 @pytest.mark.slow  # two tiny shear runs to 3 %
 def test_servo_in_the_engine_gives_the_python_loops_bits(tiny_specimen_file):
     python_loop = sheared(tiny_specimen_file, in_engine=False)
@@ -87,8 +102,8 @@ def test_servo_in_the_engine_gives_the_python_loops_bits(tiny_specimen_file):
 @pytest.mark.slow
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba runs on one thread here")
 def test_a_run_on_a_team_of_two_threads_gives_one_threads_bits(tiny_specimen_file):
-    """Consolidation, the ramp stepped from Python and the servo intervals in numba, all on
-    the team of dem/team.py: records, snapshots and the servo's state as on one thread."""
+    """Consolidation, the ramp and the rest of shearing in numba's servo intervals, on the
+    team of dem/team.py: records, snapshots and the servo's state as on one thread."""
     one = sheared(tiny_specimen_file, in_engine=True)
     two = sheared(tiny_specimen_file, in_engine=True, threads=2)
     assert two.sim._stepped_by_team()

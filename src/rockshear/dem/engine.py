@@ -447,7 +447,8 @@ class Simulation:
         """Run up to ``max_intervals`` intervals of a stress-controlled wall inside numba
         (dem/servo.py: ``servo`` its parameters, ``state`` its integral, velocity and error
         sums, updated in place); returns the intervals begun. Stops early, before an
-        interval, once the reference wall's travel reaches a threshold."""
+        interval, once the reference wall's travel reaches a threshold or the time the
+        servo's stop time."""
         from .servo import STEP_STATUS
 
         with self._numba_threads():

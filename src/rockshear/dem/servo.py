@@ -10,12 +10,18 @@ A = length (width - travel), travel the displacement of a reference wall along a
 from an origin (a box whose halves slide apart loads a shrinking area), K the summed series
 stiffness of the wall's touching contacts (at least ``min_contacts`` particle contacts) and
 dt_servo the servo interval. The integral is kept only while the velocity is not clipped
-(no wind-up). The loop stops before an interval once the travel reaches a threshold, so the
-caller can record there.
+(no wind-up), and only when the servo integrates (consolidation holds it). The loop stops
+before an interval once the travel reaches a threshold, so the caller can record there, or
+once the time reaches a stop time.
 
-The arithmetic is that of the same servo written in numpy on the Python side, operation for
-operation, and the stiffness sum adds in numpy's pairwise order: a run stepped interval by
-interval from Python and one run here give the same bits (tests/dem/test_servo.py).
+A drive can move walls along the reference axis at the same updates, the way a shear box
+is pushed: at v_d min(1, (t - t_0 + dt) / t_ramp), a linear start over t_ramp from t_0
+(v_d at once when t_ramp is 0).
+
+The arithmetic is that of the same servo and drive written on the Python side
+(protocol/direct_shear.py), operation for operation, and the stiffness sum adds in
+numpy's pairwise order: a run stepped interval by interval from Python and one run here
+give the same bits (tests/protocol/test_shear_in_engine.py).
 """
 
 import numpy as np
@@ -27,11 +33,17 @@ from .engine import step_loop
 # parameters, a float64 array
 WALL, TARGET, GAIN, MAX_VELOCITY, INTERVAL_STEPS, INTEGRAL_TIME = 0, 1, 2, 3, 4, 5
 LENGTH, WIDTH, REFERENCE_WALL, REFERENCE_AXIS, ORIGIN, MIN_CONTACTS = 6, 7, 8, 9, 10, 11
-N_PARAMETERS = 12
-# state, a float64 array the loop updates: the integral (Pa s), the last velocity (m/s), and
-# over the intervals run the count, sum and sum of squares of the relative stress error
-INTEGRAL, VELOCITY, ERROR_COUNT, ERROR_SUM, ERROR_SQUARES = 0, 1, 2, 3, 4
-N_STATE = 5
+# the integral term updated (1) or held (0); no interval begins once the time is STOP_TIME (s)
+INTEGRATE, STOP_TIME = 12, 13
+# the drive: the walls of the bit mask DRIVEN_WALLS (bit w for wall w; 0 for no drive) move
+# along REFERENCE_AXIS at DRIVE_SPEED (m/s), ramped up from DRIVE_START over DRIVE_RAMP_TIME (s)
+DRIVEN_WALLS, DRIVE_SPEED, DRIVE_START, DRIVE_RAMP_TIME = 14, 15, 16, 17
+N_PARAMETERS = 18
+# state, a float64 array the loop updates: the integral (Pa s), the last velocity (m/s),
+# over the intervals run the count, sum and sum of squares of the relative stress error,
+# and the relative stress error of the last update
+INTEGRAL, VELOCITY, ERROR_COUNT, ERROR_SUM, ERROR_SQUARES, LAST_ERROR = 0, 1, 2, 3, 4, 5
+N_STATE = 6
 # why the loop returned
 REACHED_THRESHOLD, RAN_ALL, STEP_STATUS = 0, 1, 2
 
@@ -201,7 +213,16 @@ def run_servo_intervals(
     )  # fixed over the call
     for k in range(max_intervals):
         if not servo_update(
-            spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor
+            spheres,
+            walls,
+            wall_contacts,
+            params,
+            counters,
+            servo,
+            state,
+            thresholds,
+            floor,
+            accumulators[S.TIME],
         ):
             return k, 0, REACHED_THRESHOLD
         done = step_loop(
@@ -213,10 +234,29 @@ def run_servo_intervals(
 
 
 @njit(cache=True, error_model="numpy")
-def servo_update(spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor):
-    """The servo wall's velocity for the next interval, and the error's statistics; False,
-    and nothing set, once the reference travel reached a threshold. ``floor`` is
-    floor_stiffness, fixed over a call into numba."""
+def drive_walls(walls, params, servo, time):
+    """Set the driven walls' velocity along the reference axis for the next interval."""
+    mask = int(servo[DRIVEN_WALLS])
+    if mask == 0:
+        return
+    speed, ramp_time = servo[DRIVE_SPEED], servo[DRIVE_RAMP_TIME]
+    velocity = speed
+    if ramp_time > 0.0:
+        velocity = speed * min(1.0, (time - servo[DRIVE_START] + params.dt) / ramp_time)
+    axis = int(servo[REFERENCE_AXIS])
+    for w in range(walls.velocity.shape[0]):
+        if (mask >> w) & 1:
+            walls.velocity[w, axis] = velocity
+
+
+@njit(cache=True, error_model="numpy")
+def servo_update(
+    spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor, time
+):
+    """The servo wall's and the driven walls' velocities for the next interval, and the
+    error's statistics; False, and nothing set, once the reference travel reached a
+    threshold or the time (s) the stop time. ``floor`` is floor_stiffness, fixed over a
+    call into numba."""
     wall = int(servo[WALL])
     reference, axis = int(servo[REFERENCE_WALL]), int(servo[REFERENCE_AXIS])
     interval = int(servo[INTERVAL_STEPS]) * params.dt
@@ -226,11 +266,14 @@ def servo_update(spheres, walls, wall_contacts, params, counters, servo, state, 
         (thresholds[0] <= travel + 1e-12)
         | (thresholds[1] <= travel + 1e-12)
         | (travel >= thresholds[2] - 1e-12)
+        | (time >= servo[STOP_TIME])
     ):
         return False
+    drive_walls(walls, params, servo, time)
+    integrate = servo[INTEGRATE] != 0.0
     area = servo[LENGTH] * (servo[WIDTH] - travel)
     error = walls.force[wall, 2] / area - target
-    integral = state[INTEGRAL] + error * interval
+    integral = state[INTEGRAL] + (error * interval if integrate else 0.0)
     velocity = _clipped_velocity(
         touching_stiffness(spheres, walls, wall_contacts, counters[S.N_WALL_PAIRS], wall),
         floor,
@@ -240,7 +283,7 @@ def servo_update(spheres, walls, wall_contacts, params, counters, servo, state, 
         servo[GAIN],
         servo[MAX_VELOCITY],
     )
-    if abs(velocity) < servo[MAX_VELOCITY]:
+    if integrate and abs(velocity) < servo[MAX_VELOCITY]:
         state[INTEGRAL] = integral
     state[VELOCITY] = velocity
     walls.velocity[wall, 2] = velocity
@@ -248,4 +291,5 @@ def servo_update(spheres, walls, wall_contacts, params, counters, servo, state, 
     state[ERROR_COUNT] += 1.0
     state[ERROR_SUM] += relative
     state[ERROR_SQUARES] += relative * relative
+    state[LAST_ERROR] = relative
     return True

@@ -167,7 +167,16 @@ def _start_of_step(scene, call, run, floor, result):
             result[0], result[1], result[2] = run[0], run[1], RAN_ALL
             return False
         if run[4] and not servo_update(
-            spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor
+            spheres,
+            walls,
+            wall_contacts,
+            params,
+            counters,
+            servo,
+            state,
+            thresholds,
+            floor,
+            accumulators[S.TIME],
         ):
             result[0], result[1], result[2] = run[0], run[1], REACHED_THRESHOLD
             return False

@@ -125,7 +125,7 @@ class Interrupted(Exception):
 class DirectShearTest:
     """One direct shear test of one specimen at one normal stress and particle stiffness."""
 
-    # at full shearing speed the servo runs inside numba (dem/servo.py); False steps it from
+    # the servo and the box's drive run inside numba (dem/servo.py); False steps them from
     # Python interval by interval, the reference the tests compare it with
     servo_in_engine = True
 
@@ -260,9 +260,13 @@ class DirectShearTest:
         chunks = 0
         error = ratio = np.inf
         while self.sim.time < stop:
-            error = self._servo(integrate=False)
-            self.sim.run(self._chunk())
-            chunks += 1
+            if self.servo_in_engine:
+                begun, error = self._consolidate_in_engine(stop, check_every - chunks % check_every)
+                chunks += begun
+            else:
+                error = self._servo(integrate=False)
+                self.sim.run(self._chunk())
+                chunks += 1
             if chunks % check_every == 0:
                 ratio = M.unbalanced_force_ratio(self.sim)
                 progress.update("consolidation", abs(error), ratio)
@@ -314,11 +318,17 @@ class DirectShearTest:
                 "is not quasi-static at this velocity"
             )
 
+    @property
+    def ramp_time(self):
+        """The time over which the box speeds up: the first ``shear_ramp_strain`` of travel
+        at half the shear velocity on average, s."""
+        return 2.0 * self.test["shear_ramp_strain"] * self.box.width / self.shear_velocity
+
     def _drive_upper_box(self):
         """The upper box's velocity: ramped up linearly over the first ``shear_ramp_strain``
         of travel (a box started at full speed knocks the specimen: a spurious early peak)."""
         v = self.shear_velocity
-        ramp_time = 2.0 * self.test["shear_ramp_strain"] * self.box.width / v
+        ramp_time = self.ramp_time
         elapsed = self.sim.time - self.state["shear_start_time"]
         velocity = v * min(1.0, (elapsed + self.sim.dt) / ramp_time) if ramp_time > 0 else v
         for w in self.moving:
@@ -326,8 +336,10 @@ class DirectShearTest:
             self.sim.set_wall_velocity(w, (current[0], velocity, current[2]))
         return velocity == v
 
-    def _servo_parameters(self):
-        """The top plate's servo for dem.servo (the same law as ``_servo``)."""
+    def _servo_parameters(self, shearing=True, stop_time=math.inf):
+        """The top plate's servo for dem.servo (the same law as ``_servo``): while shearing
+        with its integral and the upper box's drive (``_drive_upper_box``), in consolidation
+        without either, up to ``stop_time``."""
         t = self.test
         p = np.zeros(SV.N_PARAMETERS)
         p[SV.WALL], p[SV.TARGET] = self.top, self.normal_stress
@@ -335,17 +347,40 @@ class DirectShearTest:
         p[SV.INTERVAL_STEPS], p[SV.INTEGRAL_TIME] = self._chunk(), t["servo_integral_time"]
         p[SV.LENGTH], p[SV.WIDTH] = self.box.length, self.box.width
         p[SV.REFERENCE_WALL], p[SV.REFERENCE_AXIS] = self.walls["upper_front"], 1
-        p[SV.ORIGIN], p[SV.MIN_CONTACTS] = self.state["shear_start_y"], 1
+        p[SV.MIN_CONTACTS], p[SV.STOP_TIME] = 1, stop_time
+        if not shearing:  # no travel: the loaded area is the whole box
+            p[SV.ORIGIN] = self.sim.walls.centre[self.walls["upper_front"], 1]
+            return p
+        p[SV.ORIGIN], p[SV.INTEGRATE] = self.state["shear_start_y"], 1
+        p[SV.DRIVEN_WALLS] = sum(1 << w for w in self.moving)
+        p[SV.DRIVE_SPEED], p[SV.DRIVE_START] = self.shear_velocity, self.state["shear_start_time"]
+        p[SV.DRIVE_RAMP_TIME] = self.ramp_time
         return p
 
-    def _shear_in_engine(self, thresholds, max_intervals):
-        """Servo intervals at full shearing speed inside numba, up to the next threshold of
-        shear displacement (a record, a snapshot, the end): the same steps, servo updates
-        and bits as ``_servo`` then ``sim.run`` interval by interval, without a Python call
-        per interval."""
+    def _servo_state(self):
         s = self.state
         sums = s.setdefault("servo_error_sums", [0, 0.0, 0.0])
-        state = np.array([s["servo_integral"], s["servo_velocity"], sums[0], sums[1], sums[2]])
+        return np.array([s["servo_integral"], s["servo_velocity"], *sums, np.nan])
+
+    def _consolidate_in_engine(self, stop_time, max_intervals):
+        """Up to ``max_intervals`` servo intervals of consolidation inside numba, none begun
+        at or after ``stop_time``: the bits of ``_servo(integrate=False)`` then ``sim.run``
+        interval by interval. Returns the intervals begun and the last relative stress
+        error."""
+        state = self._servo_state()
+        thresholds = np.full(3, math.inf)
+        parameters = self._servo_parameters(shearing=False, stop_time=stop_time)
+        begun = self.sim.run_servo(parameters, state, thresholds, max_intervals)
+        self.state["servo_velocity"] = float(state[SV.VELOCITY])  # the error sums are shearing's
+        return begun, float(state[SV.LAST_ERROR])
+
+    def _shear_in_engine(self, thresholds, max_intervals):
+        """Servo intervals inside numba, the box driven (ramped up, then at full speed), up
+        to the next threshold of shear displacement (a record, a snapshot, the end): the same
+        steps, servo updates and bits as ``_drive_upper_box``, ``_servo`` and ``sim.run``
+        interval by interval, without a Python call per interval."""
+        s = self.state
+        state = self._servo_state()
         self.sim.run_servo(self._servo_parameters(), state, np.asarray(thresholds), max_intervals)
         s["servo_integral"], s["servo_velocity"] = float(state[0]), float(state[1])
         s["servo_error_sums"] = [int(state[2]), float(state[3]), float(state[4])]
@@ -373,7 +408,7 @@ class DirectShearTest:
             progress.update("shearing", delta / self.box.width, t["max_shear_strain"])
             if checkpoint is not None:
                 checkpoint(self)
-            if self._drive_upper_box() and self.servo_in_engine:
+            if self.servo_in_engine:
                 snapshot = (
                     snapshot_deltas[s["next_snapshot"]]
                     if s["next_snapshot"] < len(snapshot_deltas)
@@ -383,6 +418,7 @@ class DirectShearTest:
                     (s["next_record"] * record_delta, snapshot, max_delta), INTERVALS_PER_CALL
                 )
                 continue
+            self._drive_upper_box()
             error = self._servo(integrate=True)
             sums = s.setdefault("servo_error_sums", [0, 0.0, 0.0])
             sums[0] += 1
