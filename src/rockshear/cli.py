@@ -136,13 +136,10 @@ def build_parser():
     makespan.add_argument(
         "--nodes", type=_positive_int, nargs="+", help="cluster sizes (default 1, 2, 4, 8)"
     )
-    makespan.add_argument(
-        "--cores-per-node", type=_positive_int, default=2, help="cores per node (default 2)"
-    )
+    makespan.add_argument("--cores-per-node", type=_positive_int, help="cores per node (default 2)")
     makespan.add_argument(
         "--job-overhead-s",
         type=float,
-        default=30.0,
         help="per-job overhead on the cluster: submission, queue, start (default 30 s)",
     )
     makespan.add_argument(
@@ -154,8 +151,8 @@ def build_parser():
     makespan.add_argument(
         "--parallel-efficiency",
         type=_positive_float,
-        default=0.7,
-        help="e of the speed-up 1 + (T - 1) e with T threads (default 0.7)",
+        help="e of the speed-up 1 + (T - 1) e with T threads (default 0.7, measured on a "
+        "gradation-A run)",
     )
     return parser
 
@@ -192,17 +189,20 @@ def _run(args):
         from .pipeline.config import load_config
         from .pipeline.makespan import main as makespan_main
 
-        if args.job_overhead_s < 0:
+        if args.job_overhead_s is not None and args.job_overhead_s < 0:
             raise ValueError(f"--job-overhead-s: must be >= 0, got {args.job_overhead_s}")
+        given = {  # the options left out take makespan.py's defaults
+            "cores_per_node": args.cores_per_node,
+            "overhead": args.job_overhead_s,
+            "efficiency": args.parallel_efficiency,
+        }
         makespan_main(
             args.benchmarks,
             args.cores,
             args.nodes,
-            args.cores_per_node,
-            args.job_overhead_s,
-            load_config(args.config) if args.config else None,
+            config=load_config(args.config) if args.config else None,
             threads=args.threads_per_job,
-            efficiency=args.parallel_efficiency,
+            **{name: value for name, value in given.items() if value is not None},
         )
         return 0
     from .pipeline.config import check_box_fits, load_config

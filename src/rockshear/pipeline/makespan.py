@@ -33,7 +33,7 @@ core. Memory is not a constraint here (each run needs well under a GB).
 Threads (``engine.threads``, ``--threads-per-job T``): the benchmarks are taken as one-thread
 times. With T threads a simulation job (a specimen or a run) takes its time over the
 speed-up 1 + (T - 1) e, e the parallel efficiency (``--parallel-efficiency``; measure it
-with ``rockshear bench --threads``), and Snakemake, every job asking for T cores, runs
+with ``docs/bench/shear_run.py --threads 1 2``), and Snakemake, every job asking for T cores, runs
 floor(N / T) of them at once on N cores (T capped at N, as Snakemake does). The other jobs
 (aggregation, analysis) keep their time and also take a slot of T cores: a small
 overestimate, they are short.
@@ -52,7 +52,9 @@ from .config import validate
 
 DEFAULT_JOB_OVERHEAD_S = 30.0
 DEFAULT_CORES_PER_NODE = 2
-# the target for 2 threads (1.7x); not a measurement: pass the measured one
+# a whole gradation-A run on 2 threads (the team of dem/team.py): 1.69x, a median of 6
+# rounds on a quiet 2-vCPU host (1.39-1.75x), 1.25-1.58x in a slow phase of the same host
+# (docs/benchmarks.md); pass your machine's own
 DEFAULT_PARALLEL_EFFICIENCY = 0.7
 
 
