@@ -341,6 +341,19 @@ class Simulation:
         place_member_spheres(self.bodies, self.spheres)
         self._rebuild_now()  # so that the initial strain energy counts initial overlaps
         self.reset_energy()
+        self._load_step_loop()
+
+    def _load_step_loop(self):
+        """Call ``advance`` for no step, so that every process loads the step loop's compiled
+        code before any other kernel that calls it. A kernel that numba compiles in a process
+        that loaded its callees from the on-disk cache refers to them by name, and a later
+        process that loads that kernel from the cache finds them only if their code is
+        loaded there too: otherwise the call goes nowhere and the process dies (SIGSEGV).
+        With every process loading the same kernels first, in the same order (the time
+        step's, the placement, the neighbour lists, then this), the names always resolve
+        (tests/dem/test_kernel_cache.py). No state changes: the members are placed where
+        they are."""
+        advance(*self._arrays(), 0)
 
     def _only_single_spheres(self):
         """Every body is one sphere at its centroid: the step may use move_single_spheres."""
