@@ -142,9 +142,11 @@ def test_shear_stress_and_strain_follow_eqs_3_and_4_from_wall_forces(tiny_specim
     assert test.shear_displacement / B == pytest.approx(delta / B)  # eq. 4
 
 
-@pytest.mark.slow  # 80 checkpoints written and a second run
+@pytest.mark.slow  # a checkpoint per call into numba and a second run
 def test_resumed_run_equals_an_uninterrupted_run(tiny_specimen_file, tiny_run_file, tmp_path):
-    config = tiny_config(checkpoint_minutes=1e-9)  # a checkpoint at every servo interval
+    # a checkpoint before every call into numba (one per record or snapshot), interrupted
+    # after 8 of them: mid-run, past the start-up ramp
+    config = tiny_config(checkpoint_minutes=1e-9)
     output = tmp_path / "resumed.nc"
     with pytest.raises(Interrupted):
         run_direct_shear(
@@ -153,7 +155,7 @@ def test_resumed_run_equals_an_uninterrupted_run(tiny_specimen_file, tiny_run_fi
             NORMAL_STRESS_KPA,
             1.0e6,
             output,
-            interrupt_after_checkpoints=40,
+            interrupt_after_checkpoints=8,
         )
     assert not output.exists()  # an interrupted run leaves no result behind
     assert output.with_name(output.name + ".checkpoint.npz").exists()
