@@ -212,17 +212,9 @@ def run_servo_intervals(
         spheres, walls, int(servo[WALL]), servo[MIN_CONTACTS]
     )  # fixed over the call
     for k in range(max_intervals):
+        time = accumulators[S.TIME]
         if not servo_update(
-            spheres,
-            walls,
-            wall_contacts,
-            params,
-            counters,
-            servo,
-            state,
-            thresholds,
-            floor,
-            accumulators[S.TIME],
+            spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor, time
         ):
             return k, 0, REACHED_THRESHOLD
         done = step_loop(

@@ -166,17 +166,9 @@ def _start_of_step(scene, call, run, floor, result):
         if run[0] == run[3]:
             result[0], result[1], result[2] = run[0], run[1], RAN_ALL
             return False
+        time = accumulators[S.TIME]
         if run[4] and not servo_update(
-            spheres,
-            walls,
-            wall_contacts,
-            params,
-            counters,
-            servo,
-            state,
-            thresholds,
-            floor,
-            accumulators[S.TIME],
+            spheres, walls, wall_contacts, params, counters, servo, state, thresholds, floor, time
         ):
             result[0], result[1], result[2] = run[0], run[1], REACHED_THRESHOLD
             return False
