@@ -53,7 +53,7 @@ from .config import validate
 DEFAULT_JOB_OVERHEAD_S = 30.0
 DEFAULT_CORES_PER_NODE = 2
 # a whole gradation-A run on 2 threads (the team of dem/team.py): 1.69x, a median of 6
-# rounds on a quiet 2-vCPU host (1.39-1.75x), 1.25-1.58x in a slow phase of the same host
+# rounds on a quiet 2-vCPU host (1.39-1.75x), 1.18-1.58x in a slow phase of the same host
 # (docs/benchmarks.md); pass your machine's own
 DEFAULT_PARALLEL_EFFICIENCY = 0.7
 
