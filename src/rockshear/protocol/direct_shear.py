@@ -382,8 +382,13 @@ class DirectShearTest:
         s = self.state
         state = self._servo_state()
         self.sim.run_servo(self._servo_parameters(), state, np.asarray(thresholds), max_intervals)
-        s["servo_integral"], s["servo_velocity"] = float(state[0]), float(state[1])
-        s["servo_error_sums"] = [int(state[2]), float(state[3]), float(state[4])]
+        s["servo_integral"] = float(state[SV.INTEGRAL])
+        s["servo_velocity"] = float(state[SV.VELOCITY])
+        s["servo_error_sums"] = [
+            int(state[SV.ERROR_COUNT]),
+            float(state[SV.ERROR_SUM]),
+            float(state[SV.ERROR_SQUARES]),
+        ]
 
     def shear(self, progress, checkpoint=None):
         """Shear to the maximum strain, recording and taking snapshots on the way."""
