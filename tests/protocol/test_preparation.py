@@ -97,6 +97,36 @@ def test_a_frictionless_jam_lets_the_plate_yield_and_records_the_miss_of_the_tar
 
 
 @pytest.mark.slow
+def test_the_plate_presses_a_deposit_no_faster_than_the_growth_speed(monkeypatch):
+    """A deposit is pressed from its surface to the box height at growth_speed at most: at
+    the compaction velocity (0.2 m/s) the plate loaded the jamming skeleton faster than its
+    servo followed, and the full box's C seed 1 reached 68 kPa against the 50 kPa bound."""
+    config = tiny_config()
+    config["specimen"]["method"] = "deposit"
+    pressing, plate_speeds = [], []
+    press, step = specimen_module._press, specimen_module.PlateServo.step
+
+    def recorded_press(*args):
+        pressing.append(True)
+        press(*args)
+        pressing.clear()
+
+    def recorded_step(servo, target, stress):
+        step(servo, target, stress)
+        if pressing:
+            plate_speeds.append(abs(float(servo.sim.walls.velocity[servo.top, 2])))
+
+    monkeypatch.setattr(specimen_module, "_press", recorded_press)
+    monkeypatch.setattr(specimen_module.PlateServo, "step", recorded_step)
+    m = generate_specimen(config, "T", 3).metadata
+    assert m["deposit_height"] > config["specimen"]["box"]["height"] + 0.005  # pressed 5+ mm
+    assert len(plate_speeds) > 100
+    assert max(plate_speeds) <= config["specimen"]["growth_speed"] * (1 + 1e-12)
+    assert m["max_preparation_stress"] <= 1e3 * config["specimen"]["preparation_stress_kpa"]
+    assert abs(m["porosity_error"]) <= config["specimen"]["porosity_tolerance"]
+
+
+@pytest.mark.slow
 def test_a_plate_left_above_the_specimen_settles_onto_it_within_the_bound(monkeypatch):
     """After preparation the plate may stand above the specimen (a yield, or the packing
     sinking under gravity). The settling plate must come down onto it without an impact

@@ -280,17 +280,26 @@ def _deposit(sim, history, box, spec, max_time, window=0.05):
     return surface
 
 
-def _press(sim, history, servo, box, bound, max_time):
+def _press(sim, history, servo, box, bound, max_time, speed):
     """Compaction by the plate at SERVO_FRACTION x the bound down to the box height, or until the
     deposit stands still under it (the plate moves less than 1e-5 m in 0.05 s with the
-    unbalanced-force ratio below 0.05), or the time limit."""
-    stop = sim.time + max_time
+    unbalanced-force ratio below 0.05), or the time limit: ``max_time`` beyond the time
+    the plate needs to reach the box height.
+
+    The plate moves no faster than ``speed`` (m/s). Pressing the loose surface at the
+    compaction velocity (0.2 m/s) or at 0.05 m/s, the plate loaded the jamming skeleton
+    faster than its servo could follow, and its stress overshot the bound while the servo
+    aimed at 0.4 of it (C seed 1: 68 and 51 kPa against 50)."""
+    target = SERVO_FRACTION * bound
+    servo.max_velocity = min(servo.max_velocity, speed)
+    travel = float(sim.walls.centre[servo.top, 2]) - box.height
+    stop = sim.time + max_time + max(travel, 0.0) / servo.max_velocity
     check = max(1, int(0.05 / (servo.interval_steps * sim.dt)))
     k = 0
     last = float(sim.walls.centre[servo.top, 2])
     while sim.time < stop and float(sim.walls.centre[servo.top, 2]) > box.height + 1e-9:
         _, plate = history.sample()
-        servo.step(SERVO_FRACTION * bound, plate)
+        servo.step(target, plate)
         k += 1
         if k % check == 0:
             height = float(sim.walls.centre[servo.top, 2])
@@ -447,7 +456,8 @@ def _deposited_and_pressed(sim, history, servo, box, spec, bound, say):
     if deposit_height > box.height:
         say(f"compaction from {deposit_height:.4f} m to {box.height:.4f} m")
         sim.place_wall(top, (box.length / 2, box.width / 2, deposit_height))
-        _press(sim, history, servo, box, bound, spec["max_time"])
+        # no faster than a growing clump's surface moves in radius expansion
+        _press(sim, history, servo, box, bound, spec["max_time"], spec["growth_speed"])
     else:
         sim.place_wall(top, (box.length / 2, box.width / 2, box.height))
     return deposit_height

@@ -116,7 +116,7 @@ properties:
         exclusiveMinimum: 0
         default: 0.1
       settle_unbalanced_force_ratio: {type: number, exclusiveMinimum: 0, default: 0.01}
-      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "largest top-plate velocity while preparing, m/s"}
+      compaction_velocity: {type: number, exclusiveMinimum: 0, default: 0.2, description: "largest top-plate velocity while preparing, m/s (pressing, yielding and settling, the plate also keeps to growth_speed or 0.01 m/s)"}
       holding_stress_kpa: {type: number, minimum: 0, default: 1.0, description: "top-plate stress while the specimen settles with full friction, kPa"}
       max_time: {type: number, exclusiveMinimum: 0, default: 5.0, description: "s of simulated time per stage"}
   contact:
