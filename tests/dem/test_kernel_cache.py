@@ -1,8 +1,12 @@
-"""Numba's on-disk cache across processes: a process that compiles the servo intervals
-first, then two that load the step loop from the cache, all run. (A kernel compiled beside
-callees loaded from the cache refers to them by name; a later process that loads it must
-have loaded them too, which Simulation ensures by loading the step loop first: without,
-the third process here died with SIGSEGV.)"""
+"""Numba's on-disk cache across processes (dem/cache.py).
+
+Two jobs that start together on an empty cache: one builds it under the lock, compiling
+every kernel, and the other waits and only loads it. A third process then makes specimens
+(radius expansion and deposit) and shears one on one and on two threads without compiling
+anything. A kernel compiled beside callees loaded from the cache refers to them by name,
+and a later process that loads it without them dies with SIGSEGV: two jobs compiling at
+once on one cache did, before the lock.
+"""
 
 import os
 import subprocess
@@ -11,44 +15,58 @@ import textwrap
 
 import pytest
 
-SERVO_ONLY = textwrap.dedent(
+START = textwrap.dedent(
     """
-    import math, sys
-    import numpy as np
-    sys.path.insert(0, {tests!r})
     from rockshear.dem.cache import prepare_kernels
     prepare_kernels()
-    from scenes import clump_gas
-    from rockshear.dem import servo as SV
-    from rockshear.dem.engine import Simulation
-    sim = Simulation(clump_gas(seed=5), gravity=(0.0, 0.0, -500.0))
-    p = np.zeros(SV.N_PARAMETERS)
-    p[SV.WALL], p[SV.TARGET], p[SV.GAIN], p[SV.MAX_VELOCITY] = 1, 1.0e3, 0.5, 0.2
-    p[SV.INTERVAL_STEPS], p[SV.INTEGRAL_TIME], p[SV.LENGTH], p[SV.WIDTH] = 1, 0.01, 0.5, 0.5
-    p[SV.REFERENCE_WALL], p[SV.REFERENCE_AXIS], p[SV.MIN_CONTACTS] = 4, 1, 1
-    p[SV.STOP_TIME] = math.inf
-    assert sim.run_servo(p, np.zeros(SV.N_STATE), np.full(3, math.inf), 20) == 20
     """
 )
-STEPS_ONLY = textwrap.dedent(
+SPECIMENS_AND_RUNS = textwrap.dedent(
     """
-    import sys
+    import pathlib, sys
     sys.path.insert(0, {tests!r})
     from rockshear.dem.cache import prepare_kernels
     prepare_kernels()
-    from scenes import clump_gas
-    from rockshear.dem.engine import Simulation
-    Simulation(clump_gas(seed=5), gravity=(0.0, 0.0, -500.0)).run(20)
+    from tiny_campaign import tiny_config
+    from rockshear.runs import make_specimen, run_direct_shear
+    folder = pathlib.Path({folder!r})
+    config = tiny_config()
+    config["specimen"]["method"] = "deposit"
+    make_specimen(config, "T", 2, folder / "deposit.nc")
+    config = tiny_config()
+    make_specimen(config, "T", 1, folder / "grown.nc")
+    for threads in (1, 2):
+        config["engine"]["threads"] = threads
+        run_direct_shear(config, folder / "grown.nc", 50.0, 1e6, folder / f"run{{threads}}.nc")
     """
 )
 
 
-@pytest.mark.slow  # three processes, the first compiling the step kernels
-def test_kernels_cached_by_one_process_run_in_the_next_ones(tmp_path):
-    tests = os.path.dirname(os.path.abspath(__file__))
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
-    for name, script in [("servo", SERVO_ONLY), ("steps", STEPS_ONLY), ("steps", STEPS_ONLY)]:
-        done = subprocess.run(
-            [sys.executable, "-c", script.format(tests=tests)], env=env, capture_output=True
+def _saved(output):
+    """Kernels this process compiled and wrote to the cache (NUMBA_DEBUG_CACHE)."""
+    return output.count("[cache] data saved")
+
+
+@pytest.mark.slow  # the first process compiles the engine (about 2-3 min)
+def test_one_process_builds_the_cache_and_the_others_only_load_it(tmp_path):
+    tests = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # tiny_campaign
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), NUMBA_DEBUG_CACHE="1")
+    starts = [
+        subprocess.Popen(
+            [sys.executable, "-c", START],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
         )
-        assert done.returncode == 0, (name, done.returncode, done.stderr.decode()[-2000:])
+        for _ in range(2)
+    ]
+    outputs = [p.communicate()[0] for p in starts]
+    assert [p.returncode for p in starts] == [0, 0], [o[-2000:] for o in outputs]
+    saved = sorted(_saved(o) for o in outputs)
+    assert saved[0] == 0 and saved[1] > 50, saved  # one built it all, the other only loaded
+    script = SPECIMENS_AND_RUNS.format(tests=tests, folder=str(tmp_path))
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    compiled = [line for line in done.stdout.splitlines() if "[cache] data saved" in line]
+    assert not compiled, compiled  # every kernel they reach was in the build
