@@ -1,11 +1,11 @@
 """Numba's on-disk cache across processes (dem/cache.py).
 
-Two jobs that start together on an empty cache: one builds it under the lock, compiling
-every kernel, and the other waits and only loads it. A third process then makes specimens
-(radius expansion and deposit) and shears one on one and on two threads without compiling
-anything. A kernel compiled beside callees loaded from the cache refers to them by name,
-and a later process that loads it without them dies with SIGSEGV: two jobs compiling at
-once on one cache did, before the lock.
+After a build left unfinished, two jobs that start together: one builds the cache under the
+lock, from empty, compiling every kernel, and the other waits and only loads it. A third
+process then makes specimens (radius expansion and deposit) and shears one on one and on two
+threads without compiling anything. A kernel compiled beside callees loaded from the cache
+refers to them by name, and a later process that loads it without them dies with SIGSEGV:
+two jobs compiling at once on one cache did, before the lock.
 """
 
 import os
@@ -15,6 +15,19 @@ import textwrap
 
 import pytest
 
+PARTIAL = textwrap.dedent(
+    """
+    import sys
+    sys.path.insert(0, {tests!r})
+    from rockshear.dem.cache import drop_stale_cache
+    from rockshear.dem.target import tune_for_host
+    tune_for_host()
+    drop_stale_cache()
+    from scenes import clump_gas
+    from rockshear.dem.engine import Simulation
+    Simulation(clump_gas(seed=5)).run(20)
+    """
+)
 START = textwrap.dedent(
     """
     from rockshear.dem.cache import prepare_kernels
@@ -51,6 +64,14 @@ def _saved(output):
 def test_one_process_builds_the_cache_and_the_others_only_load_it(tmp_path):
     tests = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # tiny_campaign
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), NUMBA_DEBUG_CACHE="1")
+    # a build left unfinished: some kernels cached, without the lock or the built marker
+    partial = subprocess.run(
+        [sys.executable, "-c", PARTIAL.format(tests=os.path.join(tests, "dem"))],
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert partial.returncode == 0 and _saved(partial.stdout) > 10, partial.stderr[-2000:]
     starts = [
         subprocess.Popen(
             [sys.executable, "-c", START],
@@ -65,6 +86,8 @@ def test_one_process_builds_the_cache_and_the_others_only_load_it(tmp_path):
     assert [p.returncode for p in starts] == [0, 0], [o[-2000:] for o in outputs]
     saved = sorted(_saved(o) for o in outputs)
     assert saved[0] == 0 and saved[1] > 50, saved  # one built it all, the other only loaded
+    cached = list((tmp_path / "numba").glob("*/*.nbc"))
+    assert saved[1] == len(cached)  # from an empty cache: the unfinished build was dropped
     script = SPECIMENS_AND_RUNS.format(tests=tests, folder=str(tmp_path))
     done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-2000:]

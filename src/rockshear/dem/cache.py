@@ -41,6 +41,7 @@ def prepare_kernels():
         built = cache_folder() / BUILT_MARKER
         if _read(built) == digest:
             return
+        _drop_kernels(cache_folder())  # a build left unfinished by a killed process included
         compile_engine()
         _write(built, digest)
 
@@ -75,21 +76,29 @@ def drop_stale_cache():
     if _read(marker) == digest:
         return digest
     try:
-        for stale in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            stale.unlink(missing_ok=True)
+        _drop_kernels(cache)
         (cache / BUILT_MARKER).unlink(missing_ok=True)
         cache.mkdir(parents=True, exist_ok=True)
         marker.write_text(digest)
     except OSError:
-        pass  # read-only install: numba then does not cache either
+        pass  # read-only install: numba caches elsewhere, and nothing here is dropped
     return digest
+
+
+def _drop_kernels(cache):
+    """Delete the cached kernels of ``cache`` (none in a read-only folder)."""
+    try:
+        for stale in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+            stale.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 @contextlib.contextmanager
 def _cache_lock():
     """An exclusive lock on the cache folder, held while it is checked and built (released
-    by the system if the holder dies). Without a writable folder there is no lock: numba
-    does not cache there either."""
+    by the system if the holder dies). Without a writable folder there is no lock, and
+    numba caches in its user-wide folder, unguarded."""
     try:
         import fcntl
 
@@ -123,7 +132,7 @@ def _write(path, text):
 
 def compile_engine():
     """Call every kernel that specimens, shear runs and the bench reach, on small scenes,
-    so that this process compiles (or loads) them all: clumps in a closed box with the
+    so that this process compiles them all, on an empty cache: clumps in a closed box with the
     neighbour lists, the body ordering, growth and the servo intervals with a drive, on one
     thread and as a team of two when numba has two; single spheres on one thread and on
     two."""
