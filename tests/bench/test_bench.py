@@ -103,6 +103,11 @@ def test_bench_reports_threads_parents_and_peak_memory(cache_env):
     assert report["parents"] == 40
     assert report["threads"] == min(2, report["threads"]) >= 1
     assert 50 < report["max_rss_mb"] < 2000  # the interpreter, numba and the packing
+    assert report["host_steal"] is None or 0.0 <= report["host_steal"] <= 1.0
+
+
+def test_the_text_report_says_what_the_host_stole(cache_env):
+    assert "host steal" in _bench(cache_env, "--particles", "spheres")
 
 
 def test_both_body_orders_time_the_same_packing(cache_env):

@@ -7,7 +7,8 @@ part runs a fixed number of steps with the upper box and top plate moving in +y 
 compilation is excluded. ``--parents N`` sets the particle count; the box's footprint grows
 as sqrt(N / 700) (bench_box), so the packing keeps its height at any N. ``--threads`` runs
 the engine on that many numba threads (the same bits); the report gives the process's peak
-resident memory.
+resident memory and the share of CPU time the host stole during the timed steps (on a
+virtual machine; rockshear.bench.host).
 """
 
 import hashlib
@@ -30,6 +31,7 @@ from ..protocol.packing import place_clumps_in_column
 from ..protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
 from ..protocol.templates import default_templates
 from ..store.provenance import packing_version
+from .host import cpu_ticks, steal_share
 
 logger = logging.getLogger(__name__)
 
@@ -39,6 +41,7 @@ WALL_STIFFNESS = 1e9  # N/m
 FRICTION = 0.6
 SOLID_DENSITY = 2650.0  # kg/m^3
 N_PARENTS = 700
+NOISY_STEAL = 0.02  # a stolen share above which a timing is mostly the neighbours'
 SEED = 20140601
 
 
@@ -179,11 +182,13 @@ def run_benchmark(
     start_state = sim.state_arrays()
     rebuilds = sim.n_rebuilds
     times = []
+    ticks_before = cpu_ticks()
     for _ in range(repeat):
         sim.restore_state(start_state)
         start = time.perf_counter()
         sim.run(steps)
         times.append(time.perf_counter() - start)
+    stolen = steal_share(ticks_before, cpu_ticks())
     wall_s = float(np.median(times))
     n_spheres = int(sim.spheres.radius.shape[0])
     n_bodies = int(sim.bodies.mass.shape[0])
@@ -208,6 +213,7 @@ def run_benchmark(
         "parents": int(n_parents),
         "box_m": [bench_box(n_parents).length, bench_box(n_parents).width],
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "host_steal": stolen,
     }
 
 
@@ -225,8 +231,19 @@ def format_report(r):
             f"  threads             {r['threads']}",
             f"  body order          {r['order']}",
             f"  peak memory         {r['max_rss_mb']:.0f} MB (max RSS of the process)",
+            f"  host steal          {_steal_text(r['host_steal'])}",
         ]
     )
+
+
+def _steal_text(share):
+    """The stolen share for the report, with a warning where it makes the figure noisy."""
+    if share is None:
+        return "not reported by this system"
+    text = f"{100 * share:.1f} % of the CPU time (the hypervisor ran other guests)"
+    if share >= NOISY_STEAL:
+        text += ": the figures above are slowed by about as much, and noisy"
+    return text
 
 
 def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1, order="cell"):
