@@ -7,10 +7,11 @@ process (import, numba's cached kernels, consolidation, shearing, writing the fi
 Each point is the median of ``--repeat`` runs of the same specimen to ``--strain`` (past the
 start-up ramp), at 200 kPa and k = 1e8 N/m, with the config's other defaults. The step count
 comes from the run file, so the time per step is wall time / steps (start-up included). The
-1-minute load average before each run is written beside it: on a loaded machine the figures
-mean little. Rows are appended to docs/bench/shear_run.csv with the label and the git
-commit of the code that ran (``python -c "import rockshear"`` decides which: set PYTHONPATH to
-time another checkout).
+1-minute load average before each run is written beside it, and the share of CPU time the
+host stole over the row's runs (``host_steal_percent``, on a virtual machine): on a loaded
+or stolen-from machine the figures mean little. Rows are appended to
+docs/bench/shear_run.csv with the label and the git commit of the code that ran (``python
+-c "import rockshear"`` decides which: set PYTHONPATH to time another checkout).
 """
 
 import argparse
@@ -25,6 +26,8 @@ from pathlib import Path
 
 import xarray as xr
 import yaml
+
+from rockshear.bench.host import cpu_ticks, steal_share
 
 HERE = Path(__file__).resolve().parent
 CSV = HERE / "shear_run.csv"
@@ -42,7 +45,20 @@ FIELDS = [
     "steps",
     "us_per_step",
     "load_before",
+    "host_steal_percent",
 ]
+
+
+def _with_current_header(path):
+    """Rewrite an older CSV under FIELDS (its rows get blanks in the new columns)."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    if rows and list(rows[0]) == FIELDS:
+        return
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, FIELDS)
+        writer.writeheader()
+        writer.writerows({k: row.get(k, "") for k in FIELDS} for row in rows)
 
 
 def one_run(specimen, strain, threads, folder, safety=None):
@@ -85,6 +101,8 @@ def main():
     )
     args = p.parse_args()
     new = not CSV.exists()
+    if not new:
+        _with_current_header(CSV)
     with tempfile.TemporaryDirectory() as tmp, CSV.open("a", newline="") as f:
         writer = csv.DictWriter(f, FIELDS)
         if new:
@@ -93,10 +111,12 @@ def main():
             one_run(args.specimen, args.strain, max(args.threads), Path(tmp), args.safety)
         for threads in args.threads:
             load = os.getloadavg()[0]
+            ticks = cpu_ticks()
             runs = [
                 one_run(args.specimen, args.strain, threads, Path(tmp), args.safety)
                 for _ in range(args.repeat)
             ]
+            stolen = steal_share(ticks, cpu_ticks())
             seconds = [r[0] for r in runs]
             median = statistics.median(seconds)
             row = {
@@ -115,6 +135,7 @@ def main():
                 "steps": runs[0][1],
                 "us_per_step": round(1e6 * median / runs[0][1], 1),
                 "load_before": round(load, 2),
+                "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
             }
             writer.writerow(row)
             f.flush()
