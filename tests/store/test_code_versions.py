@@ -108,3 +108,14 @@ def test_the_bench_packing_version_follows_the_engine_and_the_placement_only(pac
         "max(min(c, n_cells - 1), 0)",
     )
     assert packing_version(package) != placement
+
+
+def test_how_the_bench_times_and_reports_leaves_the_packing_version(package):
+    """The timing and the report run on the packing; they do not build it."""
+    before = packing_version(package)
+    bench = package / "bench" / "benchmark.py"
+    _edit(bench, "times.append(time.perf_counter() - start)", "times.append(0.0)")
+    _edit(bench, "peak memory         ", "peak RSS            ")
+    assert packing_version(package) == before
+    _edit(bench, "sim.set_gravity((0.0, 0.0, -4 * 9.81))", "sim.set_gravity((0.0, 0.0, -5 * 9.81))")
+    assert packing_version(package) != before  # the deposition builds it

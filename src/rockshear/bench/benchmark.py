@@ -31,7 +31,7 @@ from ..protocol.packing import place_clumps_in_column
 from ..protocol.shear_box import MOVING_WITH_UPPER_BOX, ShearBox
 from ..protocol.templates import default_templates
 from ..store.provenance import packing_version
-from .host import cpu_ticks, steal_share
+from .host import cpu_ticks, steal_share, steal_text
 
 logger = logging.getLogger(__name__)
 
@@ -41,7 +41,6 @@ WALL_STIFFNESS = 1e9  # N/m
 FRICTION = 0.6
 SOLID_DENSITY = 2650.0  # kg/m^3
 N_PARENTS = 700
-NOISY_STEAL = 0.02  # a stolen share above which a timing is mostly the neighbours'
 SEED = 20140601
 
 
@@ -231,19 +230,9 @@ def format_report(r):
             f"  threads             {r['threads']}",
             f"  body order          {r['order']}",
             f"  peak memory         {r['max_rss_mb']:.0f} MB (max RSS of the process)",
-            f"  host steal          {_steal_text(r['host_steal'])}",
+            f"  host steal          {steal_text(r['host_steal'])}",
         ]
     )
-
-
-def _steal_text(share):
-    """The stolen share for the report, with a warning where it makes the figure noisy."""
-    if share is None:
-        return "not reported by this system"
-    text = f"{100 * share:.1f} % of the CPU time (the hypervisor ran other guests)"
-    if share >= NOISY_STEAL:
-        text += ": the figures above are slowed by about as much, and noisy"
-    return text
 
 
 def main(particles, steps, as_json, n_parents=N_PARENTS, repeat=1, threads=1, order="cell"):

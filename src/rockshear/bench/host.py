@@ -12,6 +12,7 @@ from pathlib import Path
 PROC_STAT = Path("/proc/stat")
 STEAL = 7  # the field after "cpu"
 COUNTED = 8  # user .. steal; guest time is already inside user
+NOISY_STEAL = 0.02  # a stolen share above which a timing is mostly the neighbours'
 
 
 def parse_cpu_line(line):
@@ -38,3 +39,13 @@ def steal_share(before, after):
     if before is None or after is None or after[1] <= before[1]:
         return None
     return (after[0] - before[0]) / (after[1] - before[1])
+
+
+def steal_text(share):
+    """The stolen share for a report, with a warning where it makes the timing noisy."""
+    if share is None:
+        return "not reported by this system"
+    text = f"{100 * share:.1f} % of the CPU time (the hypervisor ran other guests)"
+    if share >= NOISY_STEAL:
+        text += ": the figures above are slowed by about as much, and noisy"
+    return text

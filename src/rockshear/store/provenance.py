@@ -96,12 +96,13 @@ def engine_version(package_dir=None):
 
 
 # What the bench packing depends on: the engine, the placement, the box and the templates,
-# and the bench module that deposits it (not the specimen preparation or the test protocol)
+# and the bench module that deposits it (not the specimen preparation or the test protocol,
+# nor how the bench times and reports the steps it runs on the packing)
 PACKING_FILES = {
     "protocol/packing.py": (),
     "protocol/shear_box.py": (),
     "protocol/templates.py": (),
-    "bench/benchmark.py": (),
+    "bench/benchmark.py": ("run_benchmark", "format_report", "main"),
 }
 
 
