@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from rockshear.bench.host import cpu_ticks, parse_cpu_line, steal_share
+from rockshear.bench.host import NOISY_STEAL, cpu_ticks, parse_cpu_line, steal_share, steal_text
 
 # user nice system idle iowait irq softirq steal guest guest_nice
 LINE = "cpu  10019430 0 442347 4890583 11381 0 3972 150434 0 0\n"
@@ -39,10 +39,16 @@ def test_a_file_without_the_cpu_line_reads_as_unreported(tmp_path):
         parse_cpu_line("cpu0 1 2 3 4 5 6 7 8\n")
 
 
+def test_the_report_warns_only_where_the_steal_makes_the_timing_noisy():
+    assert steal_text(None) == "not reported by this system"
+    assert steal_text(0.004).startswith("0.4 %") and "noisy" not in steal_text(0.004)
+    assert "noisy" in steal_text(NOISY_STEAL) and steal_text(0.36).startswith("36.0 %")
+
+
 @pytest.mark.skipif(not os.path.exists("/proc/stat"), reason="no /proc/stat here")
 def test_this_system_reports_ticks_that_grow():
     first = cpu_ticks()
-    time.sleep(0.1)  # idle ticks count too: 10 per CPU at 100 Hz
+    time.sleep(0.2)  # idle ticks count too: 20 per CPU at 100 Hz
     second = cpu_ticks()
     assert first is not None and second[1] > first[1] and second[0] >= first[0]
     assert 0.0 <= steal_share(first, second) <= 1.0
