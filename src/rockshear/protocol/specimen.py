@@ -286,10 +286,9 @@ def _press(sim, history, servo, box, bound, max_time, speed):
     unbalanced-force ratio below 0.05), or the time limit: ``max_time`` beyond the time
     the plate needs to reach the box height.
 
-    The plate moves no faster than ``speed`` (m/s). Pressing the loose surface at the
-    compaction velocity (0.2 m/s) or at 0.05 m/s, the plate loaded the jamming skeleton
-    faster than its servo could follow, and its stress overshot the bound while the servo
-    aimed at 0.4 of it (C seed 1: 68 and 51 kPa against 50)."""
+    The plate moves no faster than ``speed`` (m/s): a faster plate loads the jamming
+    skeleton faster than its servo can follow, and its stress overshoots the bound while
+    the servo aims at SERVO_FRACTION of it (docs/preparation.md)."""
     target = SERVO_FRACTION * bound
     servo.max_velocity = min(servo.max_velocity, speed)
     travel = float(sim.walls.centre[servo.top, 2]) - box.height
