@@ -81,3 +81,21 @@ def test_a_wedged_seed_leaves_both_settings_of_that_seed_out():
 def test_markdown_has_a_row_per_setting():
     text = markdown_table(compare_settings(runs(), (0.5, 0.025)))
     assert text.count("\n| A | 50 |") == 2
+
+
+def test_a_dilation_change_alone_fails_and_is_named():
+    # the peaks unchanged, the dilation at the end 5 mm more than the seeds' interval allows
+    table = runs()
+    table.loc[table.time_step_safety == 1.0, "final_dilation_mm"] += 5.0
+    row = setting(compare_settings(table, (0.5, 0.025)), 1.0)
+    assert row["peak_kpa_within"] and row["max_compression_mm_within"]
+    assert not row["final_dilation_mm_within"]
+    assert not row["keeps_answers"]
+    assert "| no (dilation) |" in markdown_table(compare_settings(table, (0.5, 0.025)))
+
+
+def test_the_table_names_every_failure():
+    table = runs(shift=20.0, energy=0.02, ringing_seed=3)
+    text = markdown_table(compare_settings(table, (0.5, 0.025)))
+    assert "| no (peak, energy, rest) |" in text
+    assert text.count("| yes |") == 1  # the reference against itself

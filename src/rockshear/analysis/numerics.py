@@ -12,6 +12,8 @@ import pandas as pd
 from .intervals import half_width
 
 MEASURES = ("peak_kpa", "max_compression_mm", "strain_at_max_compression", "final_dilation_mm")
+# the measures a setting must keep, and their names in the table
+JUDGED = {"peak_kpa": "peak", "max_compression_mm": "compression", "final_dilation_mm": "dilation"}
 ENERGY_LIMIT = 0.01
 
 
@@ -21,7 +23,9 @@ def compare_settings(runs, reference):
     reference's seed-to-seed 95 % interval of the mean. A setting keeps the answers when
     every change is inside that interval, its energy balance error stays under ENERGY_LIMIT
     and every one of its consolidations converged: a packing that never comes to rest under
-    a constant plate at a longer step is ringing at the edge of the scheme's stability."""
+    a constant plate at a longer step is ringing at the edge of the scheme's stability.
+    Each judged measure's own verdict is ``{measure}_within`` (the rate study's criterion
+    is the peak's and the compression's alone)."""
     keys = ["gradation", "normal_stress_kpa"]
     settings = ["time_step_safety", "shear_velocity"]
     rows = []
@@ -38,7 +42,6 @@ def compare_settings(runs, reference):
             row["energy_balance_error_max"] = float(other.energy_balance_error.max())
             row["steps_ratio"] = float(other.steps.mean() / base.steps.mean())
             row["consolidated"] = int(other.consolidation_converged.astype(bool).sum())
-            within = True
             for m in MEASURES:
                 a, b = base.loc[clean, m], other.loc[clean, m]
                 row[f"{m}_reference"] = float(a.mean())
@@ -46,9 +49,10 @@ def compare_settings(runs, reference):
                 row[f"{m}_change"] = float(b.mean() - a.mean())
                 row[f"{m}_paired_ci95"] = half_width(b.values - a.values)
                 row[f"{m}_reference_ci95"] = half_width(a.values)
-                if m != "strain_at_max_compression":
+                if m in JUDGED:
                     bound = row[f"{m}_reference_ci95"]
-                    within &= bool(abs(row[f"{m}_change"]) <= bound) if bound == bound else False
+                    row[f"{m}_within"] = bool(bound == bound and abs(row[f"{m}_change"]) <= bound)
+            within = all(row[f"{m}_within"] for m in JUDGED)
             at_rest = row["consolidated"] == len(other)
             row["keeps_answers"] = bool(
                 within and at_rest and row["energy_balance_error_max"] < ENERGY_LIMIT
@@ -57,10 +61,24 @@ def compare_settings(runs, reference):
     return pd.DataFrame(rows)
 
 
+def verdict(r):
+    """'yes', or 'no' with what failed: the measures outside their interval, the energy
+    balance, a consolidation not at rest."""
+    if r.keeps_answers:
+        return "yes"
+    failed = [name for m, name in JUDGED.items() if not getattr(r, f"{m}_within")]
+    if not r.energy_balance_error_max < ENERGY_LIMIT:
+        failed.append("energy")
+    if r.consolidated < r.seeds:
+        failed.append("rest")
+    return f"no ({', '.join(failed)})"
+
+
 def markdown_table(table):
     lines = [
         "| gradation | sigma_n (kPa) | safety | v (m/s) | seeds (unwedged) | steps | peak (kPa) "
-        "| change ± paired 95 % | reference 95 % | compression (mm) | dilation at end (mm) "
+        "| change ± paired 95 % | reference 95 % | compression (mm) "
+        "| dilation at end (mm) (change, reference 95 %) "
         "| energy error | consolidated | keeps |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
@@ -70,8 +88,9 @@ def markdown_table(table):
             f"| {r.shear_velocity:g} | {r.seeds} ({r.unwedged}) | {r.steps_ratio:.2f}x "
             f"| {r.peak_kpa_mean:.0f} | {r.peak_kpa_change:+.0f} ± {r.peak_kpa_paired_ci95:.0f} "
             f"| ± {r.peak_kpa_reference_ci95:.0f} | {r.max_compression_mm_mean:.2f} "
-            f"| {r.final_dilation_mm_mean:.1f} ({r.final_dilation_mm_change:+.1f}) "
+            f"| {r.final_dilation_mm_mean:.1f} ({r.final_dilation_mm_change:+.1f}, "
+            f"± {r.final_dilation_mm_reference_ci95:.1f}) "
             f"| {r.energy_balance_error_max:.1e} | {r.consolidated} of {r.seeds} "
-            f"| {'yes' if r.keeps_answers else 'no'} |"
+            f"| {verdict(r)} |"
         )
     return "\n".join(lines)
