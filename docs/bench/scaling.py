@@ -12,8 +12,9 @@ process's peak memory), timing the same steps ``--repeat`` times from the same s
 reporting the median. The packing of each size is built first by an untimed call (cached in
 ~/.cache/rockshear/bench/; 30 000 clumps take several minutes once). The steps per point
 shrink with N so that every point does about the same work (``--sphere-steps``). The
-1-minute load average before each point is written beside it: on a loaded machine the
-figures mean little (the 2-core reference machine must be otherwise idle).
+1-minute load average before each point is written beside it, and the share of CPU time the
+host stole during the timed steps (``host_steal_percent``): on a loaded or stolen-from machine
+the figures mean little (the 2-core reference machine must be otherwise idle).
 
 Writes docs/bench/scaling.csv and docs/bench/scaling.png (next to this script).
 """
@@ -45,6 +46,7 @@ FIELDS = [
     "contacts_per_sphere",
     "rebuilds",
     "load_before",
+    "host_steal_percent",
 ]
 MEMBERS = {"clumps": 3.5, "spheres": 1.0}  # spheres per particle, to size the steps
 
@@ -86,6 +88,8 @@ def measure(args):
                     row = {k: r.get(k) for k in FIELDS}
                     row["ns_per_sphere_step"] = 1e9 / r["sphere_steps_per_s"]
                     row["load_before"] = load
+                    stolen = r.get("host_steal")
+                    row["host_steal_percent"] = "" if stolen is None else round(100 * stolen, 1)
                     rows.append(row)
                     print(
                         f"{particles:8} N={parents:6} {order:9} threads={r['threads']} "
@@ -110,7 +114,7 @@ def read_csv():
     for row in rows:
         for k in FIELDS:
             if k not in ("particles", "order"):
-                row[k] = float(row[k])
+                row[k] = float(row[k]) if row.get(k) not in (None, "") else float("nan")
     return rows
 
 

@@ -15,7 +15,6 @@ docs/bench/shear_run.csv with the label and the git commit of the code that ran 
 """
 
 import argparse
-import csv
 import os
 import statistics
 import subprocess
@@ -28,6 +27,7 @@ import xarray as xr
 import yaml
 
 from rockshear.bench.host import cpu_ticks, steal_share
+from rockshear.bench.records import append_rows
 
 HERE = Path(__file__).resolve().parent
 CSV = HERE / "shear_run.csv"
@@ -47,18 +47,6 @@ FIELDS = [
     "load_before",
     "host_steal_percent",
 ]
-
-
-def _with_current_header(path):
-    """Rewrite an older CSV under FIELDS (its rows get blanks in the new columns)."""
-    with path.open(newline="") as f:
-        rows = list(csv.DictReader(f))
-    if rows and list(rows[0]) == FIELDS:
-        return
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, FIELDS)
-        writer.writeheader()
-        writer.writerows({k: row.get(k, "") for k in FIELDS} for row in rows)
 
 
 def one_run(specimen, strain, threads, folder, safety=None):
@@ -100,13 +88,7 @@ def main():
         "--no-warm-up", action="store_true", help="numba's cache is already warm: no first run"
     )
     args = p.parse_args()
-    new = not CSV.exists()
-    if not new:
-        _with_current_header(CSV)
-    with tempfile.TemporaryDirectory() as tmp, CSV.open("a", newline="") as f:
-        writer = csv.DictWriter(f, FIELDS)
-        if new:
-            writer.writeheader()
+    with tempfile.TemporaryDirectory() as tmp:
         if not args.no_warm_up:  # compile or load numba's cache outside the timing
             one_run(args.specimen, args.strain, max(args.threads), Path(tmp), args.safety)
         for threads in args.threads:
@@ -137,8 +119,7 @@ def main():
                 "load_before": round(load, 2),
                 "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
             }
-            writer.writerow(row)
-            f.flush()
+            append_rows(CSV, FIELDS, [row])
             print(row, flush=True)
 
 

@@ -7,14 +7,14 @@ Each row is the median of ``--repeat`` preparations of the same specimen with th
 defaults (``--config`` adds a config file). The step count and the neighbour-list rebuilds
 come from the specimen file (``generation_steps``, ``generation_rebuilds`` where the code
 records it), so the time per step is wall time / steps (start-up included). The 1-minute load
-average before each row is written beside it: on a loaded machine the figures mean little.
-Rows are appended to docs/bench/specimen_run.csv with the label and the git commit of the code
-that ran (``python -c "import rockshear"`` decides which: set PYTHONPATH to time another
-checkout).
+average before each row is written beside it, and the share of CPU time the host stole over
+the row's runs (``host_steal_percent``, on a virtual machine): on a loaded or stolen-from
+machine the figures mean little. Rows are appended to docs/bench/specimen_run.csv with the
+label and the git commit of the code that ran (``python -c "import rockshear"`` decides which:
+set PYTHONPATH to time another checkout).
 """
 
 import argparse
-import csv
 import os
 import statistics
 import subprocess
@@ -24,6 +24,9 @@ import time
 from pathlib import Path
 
 import xarray as xr
+
+from rockshear.bench.host import cpu_ticks, steal_share
+from rockshear.bench.records import append_rows
 
 HERE = Path(__file__).resolve().parent
 CSV = HERE / "specimen_run.csv"
@@ -43,6 +46,7 @@ FIELDS = [
     "porosity",
     "max_preparation_stress_kpa",
     "load_before",
+    "host_steal_percent",
 ]
 
 
@@ -75,33 +79,32 @@ def main():
     p.add_argument("--config", type=Path, default=None)
     p.add_argument("--label", default="")
     args = p.parse_args()
-    new = not CSV.exists()
-    with tempfile.TemporaryDirectory() as tmp, CSV.open("a", newline="") as f:
-        writer = csv.DictWriter(f, FIELDS)
-        if new:
-            writer.writeheader()
+    with tempfile.TemporaryDirectory() as tmp:
         load = os.getloadavg()[0]
+        ticks = cpu_ticks()
         runs = [
             one_specimen(args.gradation, args.seed, Path(tmp), args.config)
             for _ in range(args.repeat)
         ]
-        seconds = [r[0] for r in runs]
-        median = statistics.median(seconds)
-        facts = runs[0][1]
-        row = {
-            "label": args.label,
-            "gradation": args.gradation,
-            "seed": args.seed,
-            "repeats": args.repeat,
-            "median_s": round(median, 2),
-            "min_s": round(min(seconds), 2),
-            "max_s": round(max(seconds), 2),
-            "us_per_step": round(1e6 * median / facts["steps"], 1),
-            "load_before": round(load, 2),
-            **facts,
-        }
-        writer.writerow(row)
-        print(row, flush=True)
+        stolen = steal_share(ticks, cpu_ticks())
+    seconds = [r[0] for r in runs]
+    median = statistics.median(seconds)
+    facts = runs[0][1]
+    row = {
+        "label": args.label,
+        "gradation": args.gradation,
+        "seed": args.seed,
+        "repeats": args.repeat,
+        "median_s": round(median, 2),
+        "min_s": round(min(seconds), 2),
+        "max_s": round(max(seconds), 2),
+        "us_per_step": round(1e6 * median / facts["steps"], 1),
+        "load_before": round(load, 2),
+        "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
+        **facts,
+    }
+    append_rows(CSV, FIELDS, [row])
+    print(row, flush=True)
 
 
 if __name__ == "__main__":

@@ -17,12 +17,11 @@ the body pass (gather, translation, rotation, member placement: serial kernels o
 the parallel kernel on two) and the whole step (``Simulation.run``). Each stage runs
 ``--steps`` times inside one numba loop, from the same state each time; the rounds
 alternate the variants, and each figure is the median over the rounds, in us per step.
-Rows are appended to docs/bench/step_stages.csv with ``--label``, the git commit and the load
-before.
+Rows are appended to docs/bench/step_stages.csv with ``--label``, the git commit, the load
+before and the share of CPU time the host stole over the rounds (``host_steal_percent``).
 """
 
 import argparse
-import csv
 import os
 import time
 from pathlib import Path
@@ -36,6 +35,8 @@ from rockshear.dem.cache import prepare_kernels
 prepare_kernels()  # the host's tuning, before any kernel is loaded
 
 from rockshear.bench.benchmark import sheared_packing  # noqa: E402
+from rockshear.bench.host import cpu_ticks, steal_share  # noqa: E402
+from rockshear.bench.records import append_rows  # noqa: E402
 from rockshear.dem import state as S  # noqa: E402
 from rockshear.dem.contact import (  # noqa: E402
     _pair_force_chunks,
@@ -242,7 +243,9 @@ def main():
     else:
         sim, extra = sheared_packing("clumps", lambda *a: None, args.parents, 2, "cell"), None
         size = args.parents
+    ticks = cpu_ticks()
     times = time_stages(sim, args.steps, args.rounds, extra)
+    stolen = steal_share(ticks, cpu_ticks())
     rows = []
     for name, values in times.items():
         row = {
@@ -257,15 +260,11 @@ def main():
             "min_us": round(float(np.min(values)), 1),
             "max_us": round(float(np.max(values)), 1),
             "load_before": round(load, 2),
+            "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
         }
         rows.append(row)
         print(f"{name:34s} {row['median_us']:7.1f} us  ({row['min_us']}-{row['max_us']})")
-    new = not CSV.exists()
-    with CSV.open("a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        if new:
-            writer.writeheader()
-        writer.writerows(rows)
+    append_rows(CSV, list(rows[0]), rows)
 
 
 if __name__ == "__main__":
