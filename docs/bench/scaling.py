@@ -27,6 +27,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from rockshear.bench.host import steal_percent
+
 HERE = Path(__file__).resolve().parent
 CSV = HERE / "scaling.csv"
 PNG = HERE / "scaling.png"
@@ -88,8 +90,7 @@ def measure(args):
                     row = {k: r.get(k) for k in FIELDS}
                     row["ns_per_sphere_step"] = 1e9 / r["sphere_steps_per_s"]
                     row["load_before"] = load
-                    stolen = r.get("host_steal")
-                    row["host_steal_percent"] = "" if stolen is None else round(100 * stolen, 1)
+                    row["host_steal_percent"] = steal_percent(r.get("host_steal"))
                     rows.append(row)
                     print(
                         f"{particles:8} N={parents:6} {order:9} threads={r['threads']} "

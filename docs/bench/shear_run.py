@@ -26,7 +26,7 @@ from pathlib import Path
 import xarray as xr
 import yaml
 
-from rockshear.bench.host import cpu_ticks, steal_share
+from rockshear.bench.host import cpu_ticks, steal_percent, steal_share
 from rockshear.bench.records import append_rows
 
 HERE = Path(__file__).resolve().parent
@@ -117,7 +117,7 @@ def main():
                 "steps": runs[0][1],
                 "us_per_step": round(1e6 * median / runs[0][1], 1),
                 "load_before": round(load, 2),
-                "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
+                "host_steal_percent": steal_percent(stolen),
             }
             append_rows(CSV, FIELDS, [row])
             print(row, flush=True)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from rockshear.bench.host import cpu_ticks, steal_share
+from rockshear.bench.host import cpu_ticks, steal_percent, steal_share
 from rockshear.bench.records import append_rows
 
 HERE = Path(__file__).resolve().parent
@@ -100,7 +100,7 @@ def main():
         "max_s": round(max(seconds), 2),
         "us_per_step": round(1e6 * median / facts["steps"], 1),
         "load_before": round(load, 2),
-        "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
+        "host_steal_percent": steal_percent(stolen),
         **facts,
     }
     append_rows(CSV, FIELDS, [row])

@@ -35,7 +35,7 @@ from rockshear.dem.cache import prepare_kernels
 prepare_kernels()  # the host's tuning, before any kernel is loaded
 
 from rockshear.bench.benchmark import sheared_packing  # noqa: E402
-from rockshear.bench.host import cpu_ticks, steal_share  # noqa: E402
+from rockshear.bench.host import cpu_ticks, steal_percent, steal_share  # noqa: E402
 from rockshear.bench.records import append_rows  # noqa: E402
 from rockshear.dem import state as S  # noqa: E402
 from rockshear.dem.contact import (  # noqa: E402
@@ -260,7 +260,7 @@ def main():
             "min_us": round(float(np.min(values)), 1),
             "max_us": round(float(np.max(values)), 1),
             "load_before": round(load, 2),
-            "host_steal_percent": "" if stolen is None else round(100 * stolen, 1),
+            "host_steal_percent": steal_percent(stolen),
         }
         rows.append(row)
         print(f"{name:34s} {row['median_us']:7.1f} us  ({row['min_us']}-{row['max_us']})")

@@ -6,7 +6,14 @@ import time
 
 import pytest
 
-from rockshear.bench.host import NOISY_STEAL, cpu_ticks, parse_cpu_line, steal_share, steal_text
+from rockshear.bench.host import (
+    NOISY_STEAL,
+    cpu_ticks,
+    parse_cpu_line,
+    steal_percent,
+    steal_share,
+    steal_text,
+)
 
 # user nice system idle iowait irq softirq steal guest guest_nice
 LINE = "cpu  10019430 0 442347 4890583 11381 0 3972 150434 0 0\n"
@@ -43,6 +50,11 @@ def test_the_report_warns_only_where_the_steal_makes_the_timing_noisy():
     assert steal_text(None) == "not reported by this system"
     assert steal_text(0.004).startswith("0.4 %") and "noisy" not in steal_text(0.004)
     assert "noisy" in steal_text(NOISY_STEAL) and steal_text(0.36).startswith("36.0 %")
+
+
+def test_the_csv_cell_is_a_percentage_or_blank():
+    assert steal_percent(0.3575) == 35.8 and steal_percent(0.0) == 0.0
+    assert steal_percent(None) == ""
 
 
 @pytest.mark.skipif(not os.path.exists("/proc/stat"), reason="no /proc/stat here")

@@ -41,6 +41,12 @@ def steal_share(before, after):
     return (after[0] - before[0]) / (after[1] - before[1])
 
 
+def steal_percent(share):
+    """The stolen share as a CSV cell: a percentage to 0.1, blank where it was not
+    reported."""
+    return "" if share is None else round(100 * share, 1)
+
+
 def steal_text(share):
     """The stolen share for a report, with a warning where it makes the timing noisy."""
     if share is None:

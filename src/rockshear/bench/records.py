@@ -12,21 +12,16 @@ def append_rows(path, fields, rows):
     """Append ``rows`` (dicts) to the CSV at ``path`` under the columns ``fields``; a file
     with other columns is first rewritten under ``fields`` (unknown columns kept at the end)."""
     path = Path(path)
-    old, header = [], list(fields)
+    old, old_header, header = [], None, list(fields)
     if path.exists():
         with path.open(newline="") as f:
             reader = csv.DictReader(f)
-            old = list(reader)
-            header += [k for k in (reader.fieldnames or []) if k not in header]
-    rewrite = not path.exists() or old_header(path) != header
+            old, old_header = list(reader), reader.fieldnames or []
+            header += [k for k in old_header if k not in header]
+    rewrite = old_header != header
     with path.open("w" if rewrite else "a", newline="") as f:
         writer = csv.DictWriter(f, header, restval="")
         if rewrite:
             writer.writeheader()
             writer.writerows(old)
         writer.writerows(rows)
-
-
-def old_header(path):
-    with Path(path).open(newline="") as f:
-        return next(csv.reader(f), [])
