@@ -25,7 +25,8 @@ def compare_settings(runs, reference):
     and every one of its consolidations converged: a packing that never comes to rest under
     a constant plate at a longer step is ringing at the edge of the scheme's stability.
     Each judged measure's own verdict is ``{measure}_within`` (the rate study's criterion
-    is the peak's and the compression's alone)."""
+    is the peak's and the compression's alone), and ``failed`` names every check that
+    failed."""
     keys = ["gradation", "normal_stress_kpa"]
     settings = ["time_step_safety", "shear_velocity"]
     rows = []
@@ -52,26 +53,13 @@ def compare_settings(runs, reference):
                 if m in JUDGED:
                     bound = row[f"{m}_reference_ci95"]
                     row[f"{m}_within"] = bool(bound == bound and abs(row[f"{m}_change"]) <= bound)
-            within = all(row[f"{m}_within"] for m in JUDGED)
-            at_rest = row["consolidated"] == len(other)
-            row["keeps_answers"] = bool(
-                within and at_rest and row["energy_balance_error_max"] < ENERGY_LIMIT
-            )
+            checks = {name: row[f"{m}_within"] for m, name in JUDGED.items()}
+            checks["energy"] = row["energy_balance_error_max"] < ENERGY_LIMIT
+            checks["rest"] = row["consolidated"] == len(other)
+            row["failed"] = ", ".join(name for name, ok in checks.items() if not ok)
+            row["keeps_answers"] = not row["failed"]
             rows.append(row)
     return pd.DataFrame(rows)
-
-
-def verdict(r):
-    """'yes', or 'no' with what failed: the measures outside their interval, the energy
-    balance, a consolidation not at rest."""
-    if r.keeps_answers:
-        return "yes"
-    failed = [name for m, name in JUDGED.items() if not getattr(r, f"{m}_within")]
-    if not r.energy_balance_error_max < ENERGY_LIMIT:
-        failed.append("energy")
-    if r.consolidated < r.seeds:
-        failed.append("rest")
-    return f"no ({', '.join(failed)})"
 
 
 def markdown_table(table):
@@ -91,6 +79,6 @@ def markdown_table(table):
             f"| {r.final_dilation_mm_mean:.1f} ({r.final_dilation_mm_change:+.1f}, "
             f"± {r.final_dilation_mm_reference_ci95:.1f}) "
             f"| {r.energy_balance_error_max:.1e} | {r.consolidated} of {r.seeds} "
-            f"| {verdict(r)} |"
+            f"| {'yes' if r.keeps_answers else f'no ({r.failed})'} |"
         )
     return "\n".join(lines)
