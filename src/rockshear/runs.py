@@ -257,7 +257,7 @@ def _make_specimen(config, gradation, seed, output, progress):
     prepare_kernels()
     specimen = generate_specimen(config, gradation, seed, progress=progress.say)
     dataset = io.specimen_dataset(specimen, stages.specimen_slice(config, gradation))
-    io.write_atomically(dataset, output)
+    io.write_file(dataset, output)
     m = specimen.metadata
     progress.say(
         f"wrote {output}: {m['particle_count']} clumps, bulk density {m['bulk_density']:.1f} "
@@ -400,9 +400,9 @@ def _shear(
         progress.warn(warning)
     # the shear slice holds the box: figures and VTK draw it without the specimen file
     dataset = io.run_dataset(test, specimen_path, stages.shear_slice(config), RECORDED)
-    io.write_atomically(dataset, output)
+    io.write_file(dataset, output)
     checkpoint_path.unlink(missing_ok=True)
-    tau = dataset["shear_stress"].values
+    tau = dataset["shear_stress"].data
     progress.say(f"wrote {output}: peak shear stress {tau.max() / 1e3:.1f} kPa")
     quality = str(dataset.attrs["quality"])
     if quality != "passed":

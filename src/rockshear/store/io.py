@@ -1,18 +1,22 @@
-"""Specimens and runs as netCDF files (through xarray), written atomically.
+"""Specimens and runs as netCDF files, written atomically.
 
 Every variable carries CF-style ``units`` and ``long_name``; provenance goes in the global
-attributes. Writing goes to a temporary name in the same folder, then a rename, so a
-failed or interrupted run never leaves a half-written file where a finished one belongs.
+attributes. Specimen and run files go through ``store.netcdf`` (netCDF4 alone: a simulation
+loads no xarray); the analysis's datasets (xarray) through ``write_atomically``. Writing goes
+to a temporary name in the same folder, then a rename, so a failed or interrupted run never
+leaves a half-written file where a finished one belongs.
 """
 
 import json
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from ..errors import InputError
 from .files import write_atomically_with, write_text_atomically
+from .netcdf import Fields, Variable
+from .netcdf import read as read_fields
+from .netcdf import write as write_fields
 from .provenance import provenance
 from .specimen import Specimen
 
@@ -22,7 +26,12 @@ RECORD_COORDINATES = ("time", "shear_strain")
 
 
 def variable(dims, data, units, long_name, **attrs):
-    return xr.Variable(dims, np.asarray(data), {"units": units, "long_name": long_name, **attrs})
+    return Variable(dims, data, {"units": units, "long_name": long_name, **attrs})
+
+
+def labels(dim, names):
+    """A coordinate of names (the vector components, the templates)."""
+    return Variable((dim,), np.asarray(list(names), dtype=str))
 
 
 def _attributes(metadata):
@@ -49,8 +58,13 @@ def compression(dataset, level=4):
 
 
 def write_atomically(dataset, path):
-    """A Dataset to netCDF, zlib-compressed, written atomically."""
+    """An xarray Dataset to netCDF, zlib-compressed, written atomically."""
     write_atomically_with(lambda tmp: dataset.to_netcdf(tmp, encoding=compression(dataset)), path)
+
+
+def write_file(fields, path):
+    """A specimen's or run's Fields to netCDF, zlib-compressed, written atomically."""
+    write_atomically_with(lambda tmp: write_fields(fields, tmp), path)
 
 
 def write_table(frame, path):
@@ -98,11 +112,11 @@ def specimen_dataset(specimen: Specimen, config_slice):
         "Conventions": "CF-1.8",
     }
     coords = {
-        "template_name": ("template", specimen.template_names),
-        "xyz": ("xyz", list(XYZ)),
-        "quaternion": ("quaternion", list(QUATERNION)),
+        "template_name": labels("template", specimen.template_names),
+        "xyz": labels("xyz", XYZ),
+        "quaternion": labels("quaternion", QUATERNION),
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return Fields({**data, **coords}, tuple(coords), attrs)
 
 
 SPECIMEN_VARIABLES = (
@@ -121,19 +135,18 @@ EXPECTED_SPECIMEN = "expected a specimen file written by `rockshear specimen`"
 
 
 def _open_specimen(path):
-    """The file's Dataset, or InputError naming it: truncated, not netCDF, not a specimen."""
+    """The file's Fields, or InputError naming it: truncated, not netCDF, not a specimen."""
     try:
-        with xr.open_dataset(path) as ds:
-            ds = ds.load()
+        ds = read_fields(path)
     except (OSError, ValueError, RuntimeError) as error:
         reason = getattr(error, "strerror", None) or str(error).split("\n")[0]
         what = (
             "is not a netCDF file"
-            if "backends" in reason
+            if "Unknown file format" in reason
             else f"cannot be read as netCDF ({reason}: truncated or damaged?)"
         )
         raise InputError(f"SPECIMEN: {path} {what}; {EXPECTED_SPECIMEN}") from None
-    missing = [n for n in SPECIMEN_VARIABLES if n not in ds.variables]
+    missing = [n for n in SPECIMEN_VARIABLES if n not in ds]
     missing += [n for n in SPECIMEN_ATTRIBUTES if n not in ds.attrs]
     if missing:
         kind = "a run file of `rockshear shear`" if "shear_stress" in ds else "not a specimen"
@@ -148,18 +161,18 @@ def read_specimen(path):
     if not path.exists():
         raise FileNotFoundError(f"SPECIMEN: file not found: {path}")
     ds = _open_specimen(path)
-    names = [str(n) for n in ds["template_name"].values]
-    member_template = ds["member_template"].values
-    rows = np.column_stack([ds["member_centre"].values, ds["member_radius"].values])
+    names = [str(n) for n in ds["template_name"].data]
+    member_template = ds["member_template"].data
+    rows = np.column_stack([ds["member_centre"].data, ds["member_radius"].data])
     metadata = {k: v for k, v in ds.attrs.items()}
     return Specimen(
         gradation=str(ds.attrs["gradation"]),
         seed=int(ds.attrs["seed"]),
-        position=ds["position"].values,
-        template_orientation=ds["template_orientation"].values,
-        template=ds["template"].values.astype(np.int64),
-        parent_diameter=ds["parent_diameter"].values,
-        mass=ds["mass"].values,
+        position=ds["position"].data,
+        template_orientation=ds["template_orientation"].data,
+        template=ds["template"].data.astype(np.int64),
+        parent_diameter=ds["parent_diameter"].data,
+        mass=ds["mass"].data,
         template_names=names,
         template_members=[rows[member_template == k] for k in range(len(names))],
         top_plate_z=float(ds.attrs["top_plate_z"]),
@@ -284,9 +297,9 @@ def _clump_variables(test):
 def _run_coordinates(test, snaps):
     """The labels of the vector components, the templates and the snapshots."""
     coords = {
-        "xyz": ("xyz", list(XYZ)),
-        "quaternion": ("quaternion", list(QUATERNION)),
-        "template_name": ("template", test.specimen.template_names),
+        "xyz": labels("xyz", XYZ),
+        "quaternion": labels("quaternion", QUATERNION),
+        "template_name": labels("template", test.specimen.template_names),
     }
     if snaps:
         coords["snapshot_strain"] = variable(
@@ -342,6 +355,6 @@ def run_dataset(test, specimen_path, config_slice, recorded):
     # time and shear strain label the records, so that run.sel(shear_strain=0.05,
     # method="nearest") works once an index is set (rockshear.open_run sets it)
     record_coords = [name for name in RECORD_COORDINATES if name in data]
+    coords = _run_coordinates(test, snaps)
     attrs = _run_attributes(test, specimen_path, config_slice)
-    dataset = xr.Dataset(data, coords=_run_coordinates(test, snaps), attrs=attrs)
-    return dataset.set_coords(record_coords)
+    return Fields({**data, **coords}, (*record_coords, *coords), attrs)

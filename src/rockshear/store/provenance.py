@@ -72,6 +72,7 @@ ENGINE_DATA = ("protocol/data/*.yaml",)  # the clump templates
 # is added here, so a forgotten one reruns the simulations rather than missing a change.
 ENGINE_FILES = {
     "store/io.py": ("write_table", "save_figure"),
+    "store/netcdf.py": (),
     "store/specimen.py": (),
     "runs.py": (
         "Progress",
