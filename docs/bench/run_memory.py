@@ -5,8 +5,9 @@ process, in the order the workflow's job does them.
 
 The stages: the interpreter, numpy, snakemake's script preamble (every job of the workflow
 imports it), numba, numba's first dispatch (a trivial cached function: numba builds its
-typing and target contexts and touches LLVM on first use), xarray (pandas with it),
-rockshear's run module, the specimen read, the test built (the kernels of placement and
+typing and target contexts and touches LLVM on first use), netCDF4 (which reads and writes
+the files; a run loads neither xarray nor pandas, and the last row says whether either was
+loaded), rockshear's run module, the specimen read, the test built (the kernels of placement and
 neighbour search loaded from numba's cache), the consolidation and the shearing (the step
 kernels), and the run file written. Each stage's figure is the process's resident set
 (``VmRSS``) with its anonymous and file-backed parts (``RssAnon``, ``RssFile``: the latter are
@@ -19,7 +20,6 @@ go to docs/bench/run_memory.csv with the git commit of the code that ran.
 """
 
 import argparse
-import csv
 import json
 import statistics
 import subprocess
@@ -27,6 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from rockshear.bench.records import append_rows
 from rockshear.store.provenance import git_commit
 
 HERE = Path(__file__).resolve().parent
@@ -67,8 +68,8 @@ sys.path.insert(0, work)
 import trivial
 trivial.add(1, 2)
 stage("numba's first dispatch")
-import xarray
-stage("xarray (and pandas)")
+import netCDF4
+stage("netCDF4")
 import numba.core.caching as caching
 loads = []
 load_overload = caching.Cache.load_overload
@@ -100,8 +101,10 @@ stage("consolidated (step kernels)")
 test.shear(Quiet(), checkpoint=None)
 stage("sheared")
 dataset = io.run_dataset(test, specimen_path, pipeline_stages.shear_slice(config), runs.RECORDED)
-io.write_atomically(dataset, work + "/run.nc")
+io.write_file(dataset, work + "/run.nc")
 stage("run file written")
+heavy = [name for name in ("xarray", "pandas") if name in sys.modules]
+stage("loaded: " + (", ".join(heavy) or "neither xarray nor pandas"))
 print(json.dumps({"stages": stages, "loads": loads}))
 """
 
@@ -161,12 +164,7 @@ def main():
                 repeats=len(added),
             )
         )
-    new = not CSV.exists()
-    with CSV.open("a", newline="") as f:
-        writer = csv.DictWriter(f, FIELDS)
-        if new:
-            writer.writeheader()
-        writer.writerows(rows)
+    append_rows(CSV, FIELDS, rows)
     width = max(len(r["stage"]) for r in rows)
     for r in rows:
         line = f"{r['stage']:<{width}}  {r['rss_mb']:7.1f} MB"
