@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from .files import write_atomically_with, write_text_atomically
-from .netcdf import Fields, Variable
+from .netcdf import COMPRESSION_LEVEL, Fields, Variable
 from .netcdf import read as read_fields
 from .netcdf import write as write_fields
 from .provenance import provenance
@@ -47,7 +47,7 @@ def _attributes(metadata):
     return out
 
 
-def compression(dataset, level=4):
+def compression(dataset, level=COMPRESSION_LEVEL):
     """zlib encoding for every numeric variable and coordinate (strings stay uncompressed:
     netCDF4 cannot deflate variable-length strings)."""
     return {
